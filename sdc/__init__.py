@@ -1,0 +1,1 @@
+"""The ``sdc`` command-line program: thin shells over solver/, robot_bridge/, server/ and console/."""

@@ -1,0 +1,1 @@
+"""One module per ``sdc`` subcommand; each defines ``register(subparsers)``."""
