@@ -1,0 +1,24 @@
+"""The Shared Dynamic Curves algorithm (paper sections 3-4) and its baselines: a pure core.
+
+No sockets, files or clocks here: every piece is ``update(input) -> output``.
+"""
+
+from solver.controllers.controller import Controller
+from solver.controllers.direct import DirectMimicry
+from solver.curves import Circle, IdealizedCurve, Polyline
+from solver.errors import SolverError
+from solver.sdc import SharedDynamicCurve
+from solver.space import Metric6D
+from solver.weights import goal_weights
+
+__all__ = [
+    "Circle",
+    "Controller",
+    "DirectMimicry",
+    "IdealizedCurve",
+    "Metric6D",
+    "Polyline",
+    "SharedDynamicCurve",
+    "SolverError",
+    "goal_weights",
+]

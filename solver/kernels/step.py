@@ -1,0 +1,130 @@
+"""One whole SDC update in one compiled call: validate, scale, two sweeps, refit, project.
+
+Crossing from Python into a compiled function costs about 0.2 us per argument, so the SDC's state
+lives in one float buffer and one int buffer (``SdcBuffers``) and the update takes three arguments.
+The named numpy views in ``SdcBuffers`` share that memory, so Python reads the same state.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from solver.kernels.flow import sweep
+from solver.kernels.spline import fit_spline, project_on_spline
+
+INVALID_INPUT = -1.0
+
+# Integer header slots.
+_N, _CLOSED, _KIND, _M, _WINDOW, _ONCE, _NCUM = 0, 1, 2, 3, 4, 5, 6
+_OFF = 8  # offsets of the float blocks start here
+_BLOCKS = ("mu", "sigma", "second", "knots", "verts", "cum", "scale", "params", "out", "param", "work")
+_HEADER = _OFF + len(_BLOCKS)
+
+
+class SdcBuffers:
+    """The SDC's state in two flat buffers, with named views.
+
+    params = (w1, w2, w3, w4, a, v_max); ``param`` holds the last projection parameter.
+    """
+
+    def __init__(self, mu0, kind: int, verts, cum, scale, closed: bool, window: int) -> None:
+        n = mu0.shape[0]
+        sizes = {
+            "mu": n * 6,
+            "sigma": n * 6,
+            "second": n * 6,
+            "knots": n + 1,
+            "verts": verts.size,
+            "cum": cum.size,
+            "scale": 6,
+            "params": 6,
+            "out": 6,
+            "param": 1,
+            "work": 2 * n + 6 * 4,
+        }
+        self.ibuf = np.zeros(_HEADER + n, dtype=np.int64)
+        offsets = {}
+        total = 0
+        for i, name in enumerate(_BLOCKS):
+            offsets[name] = total
+            self.ibuf[_OFF + i] = total
+            total += sizes[name]
+        self.buf = np.zeros(total)
+        self.ibuf[_N] = n
+        self.ibuf[_CLOSED] = int(closed)
+        self.ibuf[_KIND] = kind
+        self.ibuf[_M] = verts.shape[0]
+        self.ibuf[_WINDOW] = window
+        self.ibuf[_NCUM] = cum.size
+
+        def view(name, shape):
+            o = offsets[name]
+            return self.buf[o : o + sizes[name]].reshape(shape)
+
+        self.mu = view("mu", (n, 6))
+        self.sigma = view("sigma", (n, 6))
+        self.second = view("second", (n, 6))
+        self.knots = view("knots", (n + 1,))[: (n + 1 if closed else n)]
+        self.verts = view("verts", verts.shape)
+        self.cum = view("cum", (cum.size,))
+        self.scale = view("scale", (6,))
+        self.params = view("params", (6,))
+        self.out = view("out", (6,))
+        self.param = view("param", (1,))
+        self.mu[:] = mu0
+        self.sigma[:] = mu0
+        self.verts[:] = verts
+        self.cum[:] = cum
+        self.scale[:] = scale
+
+    @property
+    def projected_once(self) -> bool:
+        return bool(self.ibuf[_ONCE])
+
+
+@njit(cache=True)
+def sdc_step(buf, ibuf, u_raw):
+    """Advance the particles toward the unscaled hand ``u_raw`` and write its unscaled projection to ``out``.
+
+    Returns the new projection parameter, or ``INVALID_INPUT`` (nothing changed) for a NaN or inf in
+    ``u_raw``.
+    """
+    n = ibuf[_N]
+    closed = ibuf[_CLOSED] != 0
+    o = ibuf[_OFF : _OFF + 11]
+    mu = buf[o[0] : o[0] + 6 * n].reshape((n, 6))
+    sigma = buf[o[1] : o[1] + 6 * n].reshape((n, 6))
+    second = buf[o[2] : o[2] + 6 * n].reshape((n, 6))
+    knots = buf[o[3] : o[3] + (n + 1 if closed else n)]
+    m = ibuf[_M]
+    verts = buf[o[4] : o[4] + 6 * m].reshape((m, 6))
+    cum = buf[o[5] : o[5] + ibuf[_NCUM]]
+    scale = buf[o[6] : o[6] + 6]
+    params = buf[o[7] : o[7] + 6]
+    out = buf[o[8] : o[8] + 6]
+    work = buf[o[10] : o[10] + 2 * n + 24]
+    d2 = work[0:n]
+    phi = work[n : 2 * n]
+    g3 = work[2 * n : 2 * n + 6]
+    v = work[2 * n + 6 : 2 * n + 12]
+    us = work[2 * n + 12 : 2 * n + 18]
+    order = ibuf[_HEADER : _HEADER + n]
+    for j in range(6):
+        if not np.isfinite(u_raw[j]):
+            return INVALID_INPUT
+        us[j] = u_raw[j] * scale[j]
+    weights = params[0:4]
+    a = params[4]
+    v_max = params[5]
+    kind = ibuf[_KIND]
+    sweep(mu, sigma, us, weights, a, v_max, closed, False, kind, verts, cum, d2, order, phi, g3, v)
+    sweep(mu, sigma, us, weights, a, v_max, closed, True, kind, verts, cum, d2, order, phi, g3, v)
+    fit_spline(mu, closed, knots, second)
+    window = ibuf[_WINDOW] if ibuf[_ONCE] != 0 else -1
+    param = project_on_spline(mu, knots, second, closed, us, buf[o[9]], window, out)
+    ibuf[_ONCE] = 1
+    buf[o[9]] = param
+    for j in range(6):
+        out[j] /= scale[j]
+    return param

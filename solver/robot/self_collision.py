@@ -1,0 +1,122 @@
+"""Self-collision geometry: capsules of the forearm and hand against the torso, head and left arm.
+
+As Relaxed-IK does, the robot's body is a handful of capsules (a segment plus a radius; a sphere
+is a capsule of zero length). The obstacles are fixed in the torso frame; the two arm capsules
+ride on the arm:
+
+- forearm: REP origin -> RWP origin (both fixed in the REP link, so only RSP..REP move it);
+- hand: RWP origin -> tool point (on RWR's axis, so RSP..RWP move it; the radius covers the
+  palm and the fingers).
+
+The capsules enclose the URDF's primitive visuals of the same parts. ``clearance`` is the surface
+distance (m) between two capsules: negative when they overlap.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+
+@dataclass(frozen=True)
+class Capsule:
+    """A segment ``a`` -> ``b`` (m) swept by a sphere of ``radius`` (m)."""
+
+    name: str
+    a: tuple[float, float, float]
+    b: tuple[float, float, float]
+    radius: float
+
+
+OBSTACLES: tuple[Capsule, ...] = (
+    Capsule("torso", (-0.005, 0.0, -0.20), (-0.005, 0.0, 0.17), 0.14),
+    Capsule("head", (0.0, 0.0, 0.37), (0.0, 0.0, 0.37), 0.12),
+    Capsule("left_arm", (0.01, 0.23, 0.21), (0.0, 0.23, -0.37), 0.05),
+)
+"""Fixed capsules of the robot's own body in the torso frame (enclosing the URDF visuals)."""
+
+FOREARM_RADIUS_M = 0.045
+"""Radius (m) of the forearm capsule (REP origin -> RWP origin)."""
+
+HAND_RADIUS_M = 0.05
+"""Radius (m) of the hand capsule (RWP origin -> tool point), covering palm and fingers."""
+
+ARM_CAPSULE_NAMES = ("forearm", "hand")
+"""The moving capsules, in the order of the rows of :func:`arm_segments`."""
+
+
+def obstacle_array(obstacles: tuple[Capsule, ...] = OBSTACLES) -> np.ndarray:
+    """Obstacles as a (n, 7) float64 array of rows [ax, ay, az, bx, by, bz, radius]."""
+    return np.array([[*c.a, *c.b, c.radius] for c in obstacles], dtype=np.float64)
+
+
+def arm_segments(joint_positions: dict[str, np.ndarray]) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """The arm capsules (a, b, radius) from the joint positions of ``ArmModel.joint_positions``."""
+    return [
+        (joint_positions["REP"], joint_positions["RWP"], FOREARM_RADIUS_M),
+        (joint_positions["RWP"], joint_positions["tool"], HAND_RADIUS_M),
+    ]
+
+
+def clearances(model, q, obstacles: tuple[Capsule, ...] = OBSTACLES) -> dict[tuple[str, str], float]:
+    """Surface distance (m) of every (arm capsule, obstacle) pair at ``q``; negative = overlap."""
+    pos = model.joint_positions(q)
+    out = {}
+    for arm_name, (a, b, r) in zip(ARM_CAPSULE_NAMES, arm_segments(pos)):
+        for obs in obstacles:
+            pa = np.empty(3)
+            pb = np.empty(3)
+            dist = segment_distance(a, b, np.array(obs.a), np.array(obs.b), pa, pb)
+            out[(arm_name, obs.name)] = float(dist - r - obs.radius)
+    return out
+
+
+def min_clearance(model, q, obstacles: tuple[Capsule, ...] = OBSTACLES) -> float:
+    """Smallest surface distance (m) between the arm capsules and the body at ``q``."""
+    return min(clearances(model, q, obstacles).values())
+
+
+@njit(cache=True)
+def segment_distance(p1, q1, p2, q2, c1, c2):
+    """Distance (m) between segments p1-q1 and p2-q2; writes the closest points into ``c1``, ``c2``.
+
+    Ericson, Real-Time Collision Detection, 5.1.9 (handles degenerate segments = points).
+    """
+    eps = 1e-12
+    d1 = q1 - p1
+    d2 = q2 - p2
+    r = p1 - p2
+    a = d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]
+    e = d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2]
+    f = d2[0] * r[0] + d2[1] * r[1] + d2[2] * r[2]
+    if a <= eps and e <= eps:
+        s = 0.0
+        t = 0.0
+    elif a <= eps:
+        s = 0.0
+        t = min(max(f / e, 0.0), 1.0)
+    else:
+        c = d1[0] * r[0] + d1[1] * r[1] + d1[2] * r[2]
+        if e <= eps:
+            t = 0.0
+            s = min(max(-c / a, 0.0), 1.0)
+        else:
+            b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
+            denom = a * e - b * b
+            s = min(max((b * f - c * e) / denom, 0.0), 1.0) if denom > eps else 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t = 0.0
+                s = min(max(-c / a, 0.0), 1.0)
+            elif t > 1.0:
+                t = 1.0
+                s = min(max((b - c) / a, 0.0), 1.0)
+    dist2 = 0.0
+    for k in range(3):
+        c1[k] = p1[k] + d1[k] * s
+        c2[k] = p2[k] + d2[k] * t
+        dd = c1[k] - c2[k]
+        dist2 += dd * dd
+    return np.sqrt(dist2)
