@@ -1,0 +1,8 @@
+"""Task segments and the finite state machine that chains them (paper section 3.1, design decision 7)."""
+
+from solver.task.edge_band import EdgeBand
+from solver.task.lap_counter import LapCounter
+from solver.task.machine import TaskMachine, TaskStep
+from solver.task.segment import GRIPPER_STATES, SegmentSpec
+
+__all__ = ["EdgeBand", "GRIPPER_STATES", "LapCounter", "SegmentSpec", "TaskMachine", "TaskStep"]
