@@ -30,7 +30,7 @@ Q_PREVIOUS_TOLERANCE_RAD = 1e-6
 """``q_previous`` may exceed a joint limit by this much (rounding); it is clipped, beyond it is an error."""
 
 ROTATION_TOLERANCE = 1e-6
-"""A target rotation matrix must satisfy max |R^T R - I| <= this, and det(R) > 0."""
+"""A target rotation matrix must satisfy max |R^T R - I| <= this, and det(R) > 0 (``ik_kernel.check_inputs``)."""
 
 
 class IkConfig(BaseModel):
@@ -66,6 +66,12 @@ class IkConfig(BaseModel):
     collision_margin_m: float = Field(
         0.02, ge=0, description="Clearance (m) the arm capsules keep from the torso, head and left arm."
     )
+    clearance_comfort_m: float = Field(
+        0.03, ge=0, description="Comfort zone (m) above the margin: there the null space turns the arm away and the posture stops pushing it in."
+    )
+    clearance_weight: float = Field(
+        1e-2, ge=0, description="Weight (1) of the null-space push out of the comfort zone (0 = only the hard margin)."
+    )
     collision_activation_m: float = Field(
         0.10, gt=0, description="Pairs closer than this (m) get a clearance constraint in the tick's QP."
     )
@@ -75,10 +81,13 @@ class IkConfig(BaseModel):
     max_iterations: int = Field(3, ge=1, le=50, description="Gauss-Newton steps per tick at most.")
     qp_max_iterations: int = Field(60, ge=1, description="Active-set iterations per QP at most.")
     converged_position_m: float = Field(
-        2e-6, gt=0, description="Position error (m) below which (with converged_rotation_rad) a tick stops iterating."
+        1e-5, gt=0, description="Position error (m) below which (with converged_rotation_rad) a tick stops iterating."
     )
     converged_rotation_rad: float = Field(
-        2e-5, gt=0, description="Rotation error (rad) below which (with converged_position_m) a tick stops iterating."
+        1e-4, gt=0, description="Rotation error (rad) below which (with converged_position_m) a tick stops iterating."
+    )
+    relinearize_step_rad: float = Field(
+        3e-3, ge=0, description="Iterate again (re-linearise) only after a step larger than this (rad) on some joint."
     )
     reach_position_m: float = Field(
         1e-3, gt=0, description="A goal counts as reached (reachable=True) within this position error (m)..."
@@ -162,15 +171,22 @@ class IkSolver:
         p[K.P_QP_ITER] = cfg.qp_max_iterations
         p[K.P_CONV_POS] = cfg.converged_position_m
         p[K.P_CONV_ROT] = cfg.converged_rotation_rad
+        p[K.P_COMFORT] = cfg.clearance_comfort_m
+        p[K.P_W_CLEAR] = cfg.clearance_weight
         self._params = p
         self._max_iter = cfg.max_iterations
+        self._reach_pos = cfg.reach_position_m
+        self._reach_rot = cfg.reach_rotation_rad
+        self._W = np.zeros((K.W_ROWS, 7))
         self._info = np.zeros(K.N_INFO)
         self._active = np.zeros(14 + 2 * 2 * len(OBSTACLES), dtype=np.bool_)
         self._out_x = np.zeros(7)
         self._zero7 = np.zeros(7)
         self._eval_q = None
         self._last_q = None
-        self._last_velocity = np.zeros(7)
+        self._last_x = np.zeros(7)
+        self._last_dt = 1.0
+        self._bind_views()
         # warm up the compiled kernels (first call compiles or loads the cache)
         q0 = np.array(model.start_q)
         p0, R0 = model.fk(q0)
@@ -180,7 +196,7 @@ class IkSolver:
     def reset(self) -> None:
         """Forget the last commanded step (e.g. when control restarts from a measured state)."""
         self._last_q = None
-        self._last_velocity = np.zeros(7)
+        self._last_x = np.zeros(7)
 
     # -- one tick -----------------------------------------------------------------------------
     def solve(self, target_position, target_rotation_matrix, q_previous, dt) -> IkResult:
@@ -190,133 +206,140 @@ class IkSolver:
         so each joint moves at most ``velocity_limit * dt`` this tick. Raises SolverError (a
         ValueError) on NaN/inf, wrong shapes, a non-rotation target or q_previous beyond limits.
         """
-        target_p = _vector("target_position", target_position, (3,))
-        target_R = _vector("target_rotation_matrix", target_rotation_matrix, (3, 3))
-        defect, det = K.rotation_defect(target_R)
-        if defect > ROTATION_TOLERANCE or det <= 0.0:
-            raise SolverError(
-                f"target_rotation_matrix must be a rotation (orthonormal, det +1); got max|R^T R - I| = {defect:.3g}, det = {det:.6g}"
-            )
-        q_prev = _vector("q_previous", q_previous, (7,))
-        dt = number_in("dt", dt, 0.0, 1.0, low_open=True)
-        lower, upper = self._lower, self._upper
-        if np.any(q_prev < lower - Q_PREVIOUS_TOLERANCE_RAD) or np.any(q_prev > upper + Q_PREVIOUS_TOLERANCE_RAD):
-            bad = int(np.argmax(np.maximum(lower - q_prev, q_prev - upper)))
-            raise SolverError(
-                f"q_previous[{bad}] ({self.model.joint_names[bad]}) = {q_prev[bad]!r} rad is outside "
-                f"[{lower[bad]}, {upper[bad]}]"
-            )
-        q_prev = np.minimum(np.maximum(q_prev, lower), upper)
-        vdt = self._vel * dt
-        lo_abs = np.maximum(lower, q_prev - vdt)
-        hi_abs = np.minimum(upper, q_prev + vdt)
-        lo = lo_abs - q_prev
-        hi = hi_abs - q_prev
-        if self._last_q is not None and (q_prev == self._last_q).all():
-            x_prev_tick = self._last_velocity * dt
+        target_p = _array("target_position", target_position, (3,))
+        target_R = _array("target_rotation_matrix", target_rotation_matrix, (3, 3))
+        q_in = _array("q_previous", q_previous, (7,))
+        if type(dt) is not float or not (0.0 < dt <= 1.0):
+            dt = number_in("dt", dt, 0.0, 1.0, low_open=True)
+        code = K.check_inputs(target_p, target_R, q_in, self._lower, self._upper, Q_PREVIOUS_TOLERANCE_RAD)
+        if code:
+            self._raise_input_error(code, target_p, target_R, q_in)
+        W = self._W
+        if self._last_q is not None and (q_in == self._last_q).all():
+            last_scale = dt / self._last_dt
         else:
-            x_prev_tick = self._zero7
-        posture_offset = self.posture_q - q_prev
-        params, info, active, out_x, obstacles = self._params, self._info, self._active, self._out_x, self._obstacles
-
+            last_scale = 0.0
+        K.prepare_tick(q_in, self._lower, self._upper, self._vel, dt, self._last_x, last_scale, self.posture_q, W)
+        q_prev = W[K.W_Q_PREV]
         if self._eval_q is None or not (q_prev == self._eval_q).all():
             self._evaluate(q_prev)
-        x_k = np.zeros(7)
+        params, info, active, out_x, obstacles = self._params, self._info, self._active, self._out_x, self._obstacles
+        J_world, p_tool, R_tool, p_rep, p_rwp = self._J_world, self._p_tool, self._R_tool, self._p_rep, self._p_rwp
+        relinearize = self.config.relinearize_step_rad
         steps = 0
         bound_active = False
         collision_active = False
         clipped_joints: tuple[str, ...] = ()
-        clearance_start = None
+        clearance_start = 0.0
+        do_step = 2  # the first step always: smoothing and posture act on a reached goal too
         for it in range(self._max_iter + 1):
-            do_step = it < self._max_iter
-            ret = K.ik_iteration(
-                self._J_tool, self._J_world, self._p_tool, self._R_tool, self._p_rep, self._p_rwp,
-                target_p, target_R, x_k, x_prev_tick, posture_offset, lo, hi, obstacles, params,
-                do_step, out_x, active, info,
+            moved = K.ik_iteration(
+                self._J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target_R, W, obstacles, params,
+                do_step if it < self._max_iter else 0, out_x, active, info,
             )
-            if clearance_start is None:
+            if it == 0:
                 clearance_start = info[K.I_CLEARANCE]
-            if ret == 0:
-                break
-            x_new = np.minimum(np.maximum(q_prev + out_x, lo_abs), hi_abs) - q_prev
+            if moved < 0.0:
+                break  # info holds the errors and clearance at W[W_Q]
             bound_active = info[K.I_BOUND_ACTIVE] > 0.0
             collision_active = info[K.I_COLLISION_ACTIVE] > 0.0
-            if bound_active:
-                clipped_joints = self._clipped_joints(active)
-            moved = np.max(np.abs(x_new - x_k))
             if moved <= 1e-12:
-                break
-            x_k = x_new
+                break  # no progress: W[W_Q] is unchanged, info still describes it
             steps += 1
-            self._evaluate(q_prev + x_k)
-        # info now holds the errors and clearance at x_k (the last pass evaluated, or made no progress)
+            do_step = 1 if moved > relinearize else 0
+            self._evaluate(W[K.W_Q])
+        if bound_active:
+            clipped_joints = self._clipped_joints(active)
         if info[K.I_CLEARANCE] < 0.0 and info[K.I_CLEARANCE] < clearance_start - 1e-12:
-            x_k = self._back_off(x_k, q_prev, clearance_start, target_p, target_R, x_prev_tick, posture_offset, lo, hi)
-        q = np.minimum(np.maximum(q_prev + x_k, lo_abs), hi_abs)
+            self._back_off(clearance_start, target_p, target_R)
+        q = W[K.W_Q].copy()
         self._last_q = q
-        self._last_velocity = (q - q_prev) / dt
+        self._last_x = W[K.W_X].copy()
+        self._last_dt = dt
         pos_err = float(info[K.I_POS_ERR])
         rot_err = float(info[K.I_ROT_ERR])
-        cfg = self.config
         return IkResult(
             q=q.copy(),
-            reachable=bool(pos_err <= cfg.reach_position_m and rot_err <= cfg.reach_rotation_rad),
+            reachable=bool(pos_err <= self._reach_pos and rot_err <= self._reach_rot),
             position_error_m=pos_err,
             rotation_error_rad=rot_err,
-            clipped=bool(bound_active),
+            clipped=bound_active,
             manipulability=float(info[K.I_MANIP]),
             clipped_joints=clipped_joints,
-            collision_active=bool(collision_active),
+            collision_active=collision_active,
             min_clearance_m=float(info[K.I_CLEARANCE]),
             iterations=steps,
-            tool_position=self._p_tool.copy(),
-            tool_rotation=self._R_tool.copy(),
+            tool_position=p_tool.copy(),
+            tool_rotation=R_tool.copy(),
         )
 
     # -- internals ----------------------------------------------------------------------------
     def _evaluate(self, q: np.ndarray) -> None:
-        """FK and Jacobians at ``q`` (pinocchio), kept for the next kernel call."""
-        pm, data = self._pm, self._data
-        pin.computeJointJacobians(pm, data, q)
-        self._J_tool = pin.getFrameJacobian(pm, data, self._fid, pin.LOCAL_WORLD_ALIGNED)
-        self._J_world = data.J.copy()
-        tool = data.oMf[self._fid]
-        self._p_tool = tool.translation.copy()
-        self._R_tool = tool.rotation.copy()
-        self._p_rep = data.oMi[self._jid_rep].translation.copy()
-        self._p_rwp = data.oMi[self._jid_rwp].translation.copy()
+        """FK and Jacobians at ``q`` (pinocchio). The pose arrays are live views into the Data."""
+        pin.computeJointJacobians(self._pm, self._data, q)
+        self._J_tool = pin.getFrameJacobian(self._pm, self._data, self._fid, pin.LOCAL_WORLD_ALIGNED)
         self._eval_q = q.copy()
+
+    def _bind_views(self) -> None:
+        """Views into the solver's pinocchio Data (updated in place by every evaluation)."""
+        data = self._data
+        self._J_world = data.J  # (6, 7) WORLD-frame joint Jacobians, filled by computeJointJacobians
+        tool = data.oMf[self._fid]  # updated by getFrameJacobian
+        self._p_tool = tool.translation
+        self._R_tool = tool.rotation
+        self._p_rep = data.oMi[self._jid_rep].translation
+        self._p_rwp = data.oMi[self._jid_rwp].translation
 
     def _clipped_joints(self, active: np.ndarray) -> tuple[str, ...]:
         names = self.model.joint_names
         return tuple(names[s] for s in range(7) if active[2 * s] or active[2 * s + 1])
 
-    def _back_off(self, x_k, q_prev, clearance_start, target_p, target_R, x_prev_tick, posture_offset, lo, hi):
+    def _back_off(self, clearance_start: float, target_p, target_R) -> None:
         """Halve the step until the arm is no deeper in the body than at q_previous (rare safety net)."""
+        W = self._W
         floor = min(0.0, clearance_start)
-        for _ in range(8):
-            x_k = 0.5 * x_k
-            self._evaluate(q_prev + x_k)
+        for attempt in range(9):
+            if attempt < 8:
+                W[K.W_X] *= 0.5
+            else:
+                W[K.W_X] = 0.0
+            W[K.W_Q] = np.minimum(np.maximum(W[K.W_Q_PREV] + W[K.W_X], W[K.W_LO_ABS]), W[K.W_HI_ABS])
+            self._evaluate(W[K.W_Q])
             K.ik_iteration(
                 self._J_tool, self._J_world, self._p_tool, self._R_tool, self._p_rep, self._p_rwp,
-                target_p, target_R, x_k, x_prev_tick, posture_offset, lo, hi, self._obstacles, self._params,
-                False, self._out_x, self._active, self._info,
+                target_p, target_R, W, self._obstacles, self._params, 0, self._out_x, self._active, self._info,
             )
             if self._info[K.I_CLEARANCE] >= floor:
-                return x_k
-        x_k = np.zeros(7)
-        self._evaluate(q_prev)
-        K.ik_iteration(
-            self._J_tool, self._J_world, self._p_tool, self._R_tool, self._p_rep, self._p_rwp,
-            target_p, target_R, x_k, x_prev_tick, posture_offset, lo, hi, self._obstacles, self._params,
-            False, self._out_x, self._active, self._info,
+                return
+
+    def _raise_input_error(self, code: int, target_p, target_R, q_in) -> None:
+        if code == 1:
+            finite_array("target_position", target_p, (3,))
+        if code == 2:
+            finite_array("target_rotation_matrix", target_R, (3, 3))
+        if code == 3:
+            defect, det = K.rotation_defect(target_R)
+            raise SolverError(
+                "target_rotation_matrix must be a rotation (orthonormal, det +1); "
+                f"got max|R^T R - I| = {defect:.3g}, det = {det:.6g}"
+            )
+        if code == 4:
+            finite_array("q_previous", q_in, (7,))
+        j = code - 100
+        raise SolverError(
+            f"q_previous[{j}] ({self.model.joint_names[j]}) = {q_in[j]!r} rad is outside the joint limits "
+            f"[{self._lower[j]}, {self._upper[j]}]"
         )
-        return x_k
 
 
-def _vector(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
-    """Fast path of ``finite_array`` for float64 arrays of the right shape (the per-tick case)."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
-        if np.isfinite(value).all():
-            return value
-    return finite_array(name, value, shape)
+def _array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a contiguous float64 array of ``shape`` (finiteness is checked in the kernel)."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape and value.flags.c_contiguous:
+        return value
+    try:
+        arr = np.ascontiguousarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        return finite_array(name, value, shape)  # raises, naming the parameter
+    if arr.shape != shape:
+        return finite_array(name, value, shape)  # raises
+    return arr

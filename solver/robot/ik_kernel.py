@@ -8,6 +8,9 @@ current iterate ``q_k = q_prev + x_k`` the cost is
   + w_vel |x|^2                          stay near the previous solution (joint velocity)
   + w_acc |x - x_prev_tick|^2            joint acceleration (change of the last tick's step)
   + w_post |N (x - (q_rest - q_prev))|^2 posture, in the null space N of the weighted task Jacobian
+                                         (and of the clearance rows in the comfort zone it pushes into)
+  + w_clear sum (h_i (x - x_k) - (comfort - d_i))^2  over pairs in the comfort zone, h_i the
+                                         null-space part of the clearance gradient: turn away early
 
 subject to hard box bounds lo <= x <= hi (joint position limits and the tick's velocity bound)
 and, per capsule pair closer than the activation distance, the linearised clearance
@@ -41,7 +44,9 @@ P_HAND_R = 13
 P_QP_ITER = 14
 P_CONV_POS = 15
 P_CONV_ROT = 16
-N_PARAMS = 17
+P_COMFORT = 17
+P_W_CLEAR = 18
+N_PARAMS = 19
 
 # layout of the ``info`` array
 I_POS_ERR = 0
@@ -105,8 +110,8 @@ def log3(R, out):
 
 
 @njit(cache=True)
-def _add_clearance_rows(a, b, radius, last_joint, obstacles, J_world, x_k, params, A, bvec, m, info):
-    """Append the clearance rows of one arm capsule; returns the new row count."""
+def _add_clearance_rows(a, b, radius, last_joint, obstacles, J_world, x_k, params, A, bvec, dvals, m, info):
+    """Append the clearance rows of one arm capsule (their clearance into ``dvals``); returns the row count."""
     c1 = np.empty(3)
     c2 = np.empty(3)
     margin = params[P_MARGIN]
@@ -149,21 +154,93 @@ def _add_clearance_rows(a, b, radius, last_joint, obstacles, J_world, x_k, param
             A[m, s] = g
             gx += g * x_k[s]
         bvec[m] = min(margin, d) - d + gx
+        dvals[m] = d
         m += 1
     return m
 
 
-@njit(cache=True)
-def ik_iteration(
-    J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target_R,
-    x_k, x_prev_tick, posture_offset, lo, hi, obstacles, params, do_step, out_x, active, info,
-):
-    """Errors at ``q_k = q_prev + x_k`` into ``info``; with ``do_step`` the next step into ``out_x``.
+# rows of the per-tick workspace ``W`` (9, 7), filled by ``prepare_tick``
+W_Q_PREV = 0  # q_previous clipped into the limits (rad)
+W_LO = 1  # lower bound of the step x (rad)
+W_HI = 2  # upper bound of the step x (rad)
+W_LO_ABS = 3  # lower bound of q_new (rad)
+W_HI_ABS = 4  # upper bound of q_new (rad)
+W_X_LAST = 5  # the last tick's step, rescaled to this dt (rad)
+W_POSTURE = 6  # q_rest - q_prev (rad)
+W_X = 7  # current step x_k (rad)
+W_Q = 8  # current iterate q_prev + x_k (rad)
+W_ROWS = 9
 
-    ``posture_offset`` = q_rest - q_prev; ``lo``/``hi`` bound the step (rad). Returns the QP's
-    iteration count (negative if capped), 0 without a step (asked for none, or already converged:
-    position and rotation errors within ``params[P_CONV_POS]``, ``params[P_CONV_ROT]``).
+
+@njit(cache=True)
+def check_inputs(target_p, target_R, q_prev, lower, upper, tol):
+    """0 when the tick's inputs are usable; else a code for the Python side's error message.
+
+    1: target_position not finite, 2: target_rotation not finite, 3: not a rotation,
+    4: q_previous not finite, 100 + j: q_previous[j] beyond its limits by more than ``tol``.
     """
+    for k in range(3):
+        if not np.isfinite(target_p[k]):
+            return 1
+    for i in range(3):
+        for j in range(3):
+            if not np.isfinite(target_R[i, j]):
+                return 2
+    defect, det = rotation_defect(target_R)
+    if defect > 1e-6 or det <= 0.0:
+        return 3
+    for j in range(7):
+        if not np.isfinite(q_prev[j]):
+            return 4
+    for j in range(7):
+        if q_prev[j] < lower[j] - tol or q_prev[j] > upper[j] + tol:
+            return 100 + j
+    return 0
+
+
+@njit(cache=True)
+def prepare_tick(q_in, lower, upper, vel, dt, last_x, last_scale, posture, W):
+    """Fill the workspace: clipped q_prev, step bounds (position limits and velocity*dt), the last
+    tick's step scaled by ``last_scale`` (0 to forget it), the posture offset; x_k = 0."""
+    for j in range(7):
+        qp = min(max(q_in[j], lower[j]), upper[j])
+        W[W_Q_PREV, j] = qp
+        lo_abs = max(lower[j], qp - vel[j] * dt)
+        hi_abs = min(upper[j], qp + vel[j] * dt)
+        W[W_LO_ABS, j] = lo_abs
+        W[W_HI_ABS, j] = hi_abs
+        W[W_LO, j] = lo_abs - qp
+        W[W_HI, j] = hi_abs - qp
+        W[W_X_LAST, j] = last_x[j] * last_scale
+        W[W_POSTURE, j] = posture[j] - qp
+        W[W_X, j] = 0.0
+        W[W_Q, j] = qp
+
+
+@njit(cache=True)
+def _null_projector(J, mu):
+    """I - J^T (J J^T + mu I)^-1 J: the (damped) projector onto the null space of the rows of J."""
+    rows = J.shape[0]
+    G = J @ J.T
+    for r in range(rows):
+        G[r, r] += mu + 1e-12
+    return np.eye(J.shape[1]) - J.T @ np.linalg.solve(G, J)
+
+
+@njit(cache=True)
+def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target_R, W, obstacles, params, do_step, out_x, active, info):
+    """Errors at the iterate ``W[W_Q]`` (FK/Jacobians given) into ``info``, then maybe one QP step.
+
+    ``do_step``: 0 = no step, 1 = a step unless converged (errors within ``params[P_CONV_POS]`` and
+    ``params[P_CONV_ROT]``), 2 = a step in any case (the tick's first: smoothing and posture act
+    even on a goal already reached). A step overwrites ``W[W_X]`` and ``W[W_Q]`` (clipped into the
+    absolute bounds) and returns the largest joint change (rad); no step returns -1.
+    """
+    x_k = W[W_X]
+    x_prev_tick = W[W_X_LAST]
+    posture_offset = W[W_POSTURE]
+    lo = W[W_LO]
+    hi = W[W_HI]
     n = 7
     w_pos = params[P_W_POS]
     w_rot = params[P_W_ROT]
@@ -190,6 +267,7 @@ def ik_iteration(
     max_rows = 2 * n + 2 * n_obs
     A = np.zeros((max_rows, n))
     bvec = np.zeros(max_rows)
+    dvals = np.zeros(max_rows)
     m = 0
     for s in range(n):
         A[m, s] = 1.0
@@ -198,10 +276,10 @@ def ik_iteration(
         A[m, s] = -1.0
         bvec[m] = -hi[s]
         m += 1
-    m = _add_clearance_rows(p_rep, p_rwp, params[P_FOREARM_R], FOREARM_LAST_JOINT, obstacles, J_world, x_k, params, A, bvec, m, info)
-    m = _add_clearance_rows(p_rwp, p_tool, params[P_HAND_R], HAND_LAST_JOINT, obstacles, J_world, x_k, params, A, bvec, m, info)
-    if not do_step or (info[I_POS_ERR] <= params[P_CONV_POS] and rot_err <= params[P_CONV_ROT]):
-        return 0
+    m = _add_clearance_rows(p_rep, p_rwp, params[P_FOREARM_R], FOREARM_LAST_JOINT, obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
+    m = _add_clearance_rows(p_rwp, p_tool, params[P_HAND_R], HAND_LAST_JOINT, obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
+    if do_step == 0 or (do_step == 1 and info[I_POS_ERR] <= params[P_CONV_POS] and rot_err <= params[P_CONV_ROT]):
+        return -1.0
     info[I_BOUND_ACTIVE] = 0.0
     info[I_COLLISION_ACTIVE] = 0.0
     # --- weighted task ---
@@ -222,13 +300,28 @@ def ik_iteration(
         ratio = 1.0 - manip / th
         mu += params[P_DAMP_SING] * ratio * ratio
     # --- null-space projector of the weighted task ---
-    G = Jw @ Jw.T
-    for r in range(6):
-        G[r, r] += mu + 1e-12
-    Jpinv_T = np.linalg.solve(G, Jw)  # (6, n) = (Jw Jw^T + mu)^-1 Jw
-    N = np.eye(n) - Jw.T @ Jpinv_T
+    N_task = _null_projector(Jw, mu)
+    N = N_task
+    # The posture yields to clearance: a clearance row within the comfort zone that the posture
+    # would push into joins the posture's projector (pushing into an active row leaks, through the
+    # row's reaction, into the task error); rows the posture pulls away from stay out of it.
+    comfort = params[P_MARGIN] + params[P_COMFORT]
+    pull = N_task @ posture_offset
+    n_near = 0
+    for i in range(2 * n, m):
+        if dvals[i] < comfort and (A[i, :] @ pull) < 0.0:
+            n_near += 1
+    if n_near > 0:
+        Jn = np.empty((6 + n_near, n))
+        Jn[:6, :] = Jw
+        r = 6
+        for i in range(2 * n, m):
+            if dvals[i] < comfort and (A[i, :] @ pull) < 0.0:
+                Jn[r, :] = A[i, :]
+                r += 1
+        N = _null_projector(Jn, mu)
     NtN = N.T @ N
-    # --- QP ---
+    # --- QP cost ---
     w_vel = params[P_W_VEL]
     w_acc = params[P_W_ACC]
     w_post = params[P_W_POST]
@@ -238,6 +331,18 @@ def ik_iteration(
     diag = mu + w_vel + w_acc
     for s in range(n):
         H[s, s] += diag
+    # Inside the comfort zone, ask the task's null space (elbow swivel) for the missing clearance,
+    # so the arm turns away before the hard margin stops it (Relaxed-IK's soft collision term).
+    w_clear = params[P_W_CLEAR]
+    if w_clear > 0.0:
+        for i in range(2 * n, m):
+            if dvals[i] < comfort:
+                h = N_task.T @ A[i, :]
+                want = comfort - dvals[i] + h @ x_k
+                for r in range(n):
+                    c[r] -= w_clear * h[r] * want
+                    for s in range(n):
+                        H[r, s] += w_clear * h[r] * h[s]
     for s in range(n):
         out_x[s] = min(max(x_k[s], lo[s]), hi[s])
     iters = solve_qp_active_set(H, c, A, bvec, m, out_x, active, int(params[P_QP_ITER]))
@@ -250,7 +355,14 @@ def ik_iteration(
         if active[i]:
             info[I_COLLISION_ACTIVE] = 1.0
     info[I_QP_ITER] = iters
-    return iters
+    moved = 0.0
+    for s in range(n):
+        q_new = min(max(W[W_Q_PREV, s] + out_x[s], W[W_LO_ABS, s]), W[W_HI_ABS, s])
+        x_new = q_new - W[W_Q_PREV, s]
+        moved = max(moved, abs(x_new - x_k[s]))
+        W[W_X, s] = x_new
+        W[W_Q, s] = q_new
+    return moved
 
 
 @njit(cache=True)
