@@ -33,6 +33,12 @@ class SharedDynamicCurve(Controller):
         weight_ratios: w2 : w3 : w4, scaled to share 1 - w1 (default equal).
         projection_window: the projection searches this many spline pieces either side of its last
             position (>= 1); 0 picks max(2, 10 % of the pieces).
+        max_projection_step: farthest the projection travels along the curve in one update (scaled
+            m, > 0): a hand cutting the inside of a corner moves the command around it, not across.
+        stop_at_goal: on an open curve, the command is kept on the near side of the goal plane (through
+            the goal, normal to the idealized curve's final direction), so a hand pushing past the goal
+            bends the curve but never carries the command beyond the goal. An idealized curve that
+            itself passes that plane before its goal is refused with this option on.
     """
 
     name = "sdc"
@@ -47,6 +53,8 @@ class SharedDynamicCurve(Controller):
         v_max: float = 0.01,
         weight_ratios=(1.0, 1.0, 1.0),
         projection_window: int = 0,
+        max_projection_step: float = 0.01,
+        stop_at_goal: bool = True,
     ) -> None:
         if not isinstance(curve, IdealizedCurve):
             raise SolverError(f"curve must be a Polyline or Circle; got {type(curve).__name__}")
@@ -61,6 +69,7 @@ class SharedDynamicCurve(Controller):
         self.n_particles = int(n_particles)
         self.a = number_in("a", a, 0.0, 1e6, low_open=True)
         self.v_max = number_in("v_max", v_max, 0.0, 1e3, low_open=True)
+        self.max_projection_step = number_in("max_projection_step", max_projection_step, 0.0, 1e3, low_open=True)
         self._ratios = finite_array("weight_ratios", weight_ratios, (3,))
         self._weights = goal_weights(w1, self._ratios)
         if not isinstance(projection_window, (int, np.integer)) or projection_window < 0:
@@ -71,11 +80,28 @@ class SharedDynamicCurve(Controller):
         self._state = SdcBuffers(
             self.metric.scale(curve.sample(self.n_particles)), kind, verts, cum,
             self.metric.weights, self.closed, self.projection_window,
+            goal_direction=self._goal_direction(curve) if stop_at_goal else None,
         )
         self._state.params[:4] = self._weights
         self._state.params[4] = self.a
         self._state.params[5] = self.v_max
+        self._state.params[6] = self.max_projection_step
         self._state.out[:] = curve.start
+
+    @staticmethod
+    def _goal_direction(curve: IdealizedCurve):
+        if curve.closed:
+            return None
+        direction = curve.tangent(curve.length)
+        if isinstance(curve, Polyline):
+            scaled = curve.metric.scale(curve.waypoints)
+            past = (scaled - scaled[-1]) @ direction
+            if np.any(past > 1e-9):
+                k = int(np.argmax(past > 1e-9))
+                raise SolverError(
+                    f"waypoint {k} lies past the goal plane of its curve; split the segment there or pass stop_at_goal=False"
+                )
+        return direction
 
     @classmethod
     def from_waypoints(
@@ -90,6 +116,8 @@ class SharedDynamicCurve(Controller):
         length_per_radian: float = 0.1,
         weight_ratios=(1.0, 1.0, 1.0),
         projection_window: int = 0,
+        max_projection_step: float = 0.01,
+        stop_at_goal: bool = True,
     ) -> "SharedDynamicCurve":
         """An SDC on straight segments through ``waypoints`` ((m, 6) of ``[x, y, z, rx, ry, rz]``, m and rad).
 
@@ -105,6 +133,8 @@ class SharedDynamicCurve(Controller):
             v_max=v_max,
             weight_ratios=weight_ratios,
             projection_window=projection_window,
+            max_projection_step=max_projection_step,
+            stop_at_goal=stop_at_goal,
         )
 
     @classmethod

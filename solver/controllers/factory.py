@@ -14,7 +14,7 @@ from solver.sdc import SharedDynamicCurve
 CONTROLLER_KINDS = ("direct", "sdc", "svf")
 _PARAMS = {
     "direct": set(),
-    "sdc": {"w1", "n_particles", "a", "v_max", "weight_ratios", "projection_window"},
+    "sdc": {"w1", "n_particles", "a", "v_max", "weight_ratios", "projection_window", "max_projection_step", "stop_at_goal"},
     "svf": {"k_u", "k_b", "error_saturation"},
 }
 

@@ -234,6 +234,34 @@ def project_on_spline(points, knots, second, closed, u, sigma_prev, window, out)
 
 
 @njit(cache=True, fastmath=_FAST)
+def limit_travel(knots, closed, sigma_prev, sigma_new, max_step):
+    """``sigma_new`` moved back toward ``sigma_prev`` so the arc length (chord-knot units, scaled m)
+    between them is at most ``max_step``: the projection travels along the curve at a bounded speed,
+    so a hand crossing the inside of a corner never makes the command jump across it."""
+    pieces = knots.shape[0] - 1
+    k0 = min(int(np.floor(sigma_prev)), pieces - 1)
+    k1 = min(int(np.floor(sigma_new)), pieces - 1)
+    s0 = knots[k0] + (sigma_prev - k0) * (knots[k0 + 1] - knots[k0])
+    s1 = knots[k1] + (sigma_new - k1) * (knots[k1 + 1] - knots[k1])
+    total = knots[pieces]
+    delta = s1 - s0
+    if closed:
+        delta = (delta + 0.5 * total) % total - 0.5 * total
+    if abs(delta) <= max_step:
+        return sigma_new
+    s = s0 + (max_step if delta > 0 else -max_step)
+    if closed:
+        s = s % total
+    else:
+        s = min(max(s, 0.0), total)
+    k = int(np.searchsorted(knots, s, side="right")) - 1
+    k = min(max(k, 0), pieces - 1)
+    h = knots[k + 1] - knots[k]
+    t = (s - knots[k]) / h if h > 0 else 0.0
+    return k + min(max(t, 0.0), 1.0)
+
+
+@njit(cache=True, fastmath=_FAST)
 def sample_spline(points, knots, second, closed, per_piece, out):
     """Fill ``out`` with ``per_piece`` samples per piece (plus the end point of an open curve)."""
     n = points.shape[0]

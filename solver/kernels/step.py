@@ -11,24 +11,24 @@ import numpy as np
 from numba import njit
 
 from solver.kernels.flow import sweep
-from solver.kernels.spline import fit_spline, project_on_spline
+from solver.kernels.spline import eval_piece, fit_spline, limit_travel, project_on_spline
 
 INVALID_INPUT = -1.0
 
 # Integer header slots.
-_N, _CLOSED, _KIND, _M, _WINDOW, _ONCE, _NCUM = 0, 1, 2, 3, 4, 5, 6
+_N, _CLOSED, _KIND, _M, _WINDOW, _ONCE, _NCUM, _GUARD = 0, 1, 2, 3, 4, 5, 6, 7
 _OFF = 8  # offsets of the float blocks start here
-_BLOCKS = ("mu", "sigma", "second", "knots", "verts", "cum", "scale", "params", "out", "param", "work")
+_BLOCKS = ("mu", "sigma", "second", "knots", "verts", "cum", "scale", "params", "out", "param", "work", "goal_dir")
 _HEADER = _OFF + len(_BLOCKS)
 
 
 class SdcBuffers:
     """The SDC's state in two flat buffers, with named views.
 
-    params = (w1, w2, w3, w4, a, v_max); ``param`` holds the last projection parameter.
+    params = (w1, w2, w3, w4, a, v_max, max_projection_step); ``param`` holds the last projection parameter.
     """
 
-    def __init__(self, mu0, kind: int, verts, cum, scale, closed: bool, window: int) -> None:
+    def __init__(self, mu0, kind: int, verts, cum, scale, closed: bool, window: int, goal_direction=None) -> None:
         n = mu0.shape[0]
         sizes = {
             "mu": n * 6,
@@ -38,10 +38,11 @@ class SdcBuffers:
             "verts": verts.size,
             "cum": cum.size,
             "scale": 6,
-            "params": 6,
+            "params": 7,
             "out": 6,
             "param": 1,
             "work": 2 * n + 6 * 4,
+            "goal_dir": 6,
         }
         self.ibuf = np.zeros(_HEADER + n, dtype=np.int64)
         offsets = {}
@@ -57,6 +58,7 @@ class SdcBuffers:
         self.ibuf[_M] = verts.shape[0]
         self.ibuf[_WINDOW] = window
         self.ibuf[_NCUM] = cum.size
+        self.ibuf[_GUARD] = int(goal_direction is not None and not closed)
 
         def view(name, shape):
             o = offsets[name]
@@ -69,9 +71,12 @@ class SdcBuffers:
         self.verts = view("verts", verts.shape)
         self.cum = view("cum", (cum.size,))
         self.scale = view("scale", (6,))
-        self.params = view("params", (6,))
+        self.params = view("params", (7,))
         self.out = view("out", (6,))
         self.param = view("param", (1,))
+        self.goal_dir = view("goal_dir", (6,))
+        if goal_direction is not None:
+            self.goal_dir[:] = goal_direction
         self.mu[:] = mu0
         self.sigma[:] = mu0
         self.verts[:] = verts
@@ -92,7 +97,7 @@ def sdc_step(buf, ibuf, u_raw):
     """
     n = ibuf[_N]
     closed = ibuf[_CLOSED] != 0
-    o = ibuf[_OFF : _OFF + 11]
+    o = ibuf[_OFF : _OFF + 12]
     mu = buf[o[0] : o[0] + 6 * n].reshape((n, 6))
     sigma = buf[o[1] : o[1] + 6 * n].reshape((n, 6))
     second = buf[o[2] : o[2] + 6 * n].reshape((n, 6))
@@ -101,7 +106,7 @@ def sdc_step(buf, ibuf, u_raw):
     verts = buf[o[4] : o[4] + 6 * m].reshape((m, 6))
     cum = buf[o[5] : o[5] + ibuf[_NCUM]]
     scale = buf[o[6] : o[6] + 6]
-    params = buf[o[7] : o[7] + 6]
+    params = buf[o[7] : o[7] + 7]
     out = buf[o[8] : o[8] + 6]
     work = buf[o[10] : o[10] + 2 * n + 24]
     d2 = work[0:n]
@@ -121,8 +126,29 @@ def sdc_step(buf, ibuf, u_raw):
     sweep(mu, sigma, us, weights, a, v_max, closed, False, kind, verts, cum, d2, order, phi, g3, v)
     sweep(mu, sigma, us, weights, a, v_max, closed, True, kind, verts, cum, d2, order, phi, g3, v)
     fit_spline(mu, closed, knots, second)
-    window = ibuf[_WINDOW] if ibuf[_ONCE] != 0 else -1
-    param = project_on_spline(mu, knots, second, closed, us, buf[o[9]], window, out)
+    first = ibuf[_ONCE] == 0
+    # A closed curve's first projection searches all of it; an open curve starts at its start (the
+    # robot's pose when the segment began), so a new segment never jumps.
+    window = -1 if (first and closed) else ibuf[_WINDOW]
+    sigma_prev = buf[o[9]]
+    param = project_on_spline(mu, knots, second, closed, us, sigma_prev, window, out)
+    if not (first and closed):
+        limited = limit_travel(knots, closed, sigma_prev, param, params[6])
+        if limited != param:
+            param = limited
+            pieces = n if closed else n - 1
+            k = min(int(np.floor(param)), pieces - 1)
+            eval_piece(mu, knots, second, closed, k, param - k, out)
+    if ibuf[_GUARD] != 0:
+        # The command never passes the goal plane (section 3.2: no skating past the goal). The
+        # projection onto a half-space moves no point farther than it was, so it adds no jump.
+        gd = buf[o[11] : o[11] + 6]
+        past = 0.0
+        for j in range(6):
+            past += (out[j] - mu[n - 1, j]) * gd[j]
+        if past > 0.0:
+            for j in range(6):
+                out[j] -= past * gd[j]
     ibuf[_ONCE] = 1
     buf[o[9]] = param
     for j in range(6):

@@ -1,0 +1,47 @@
+"""``sdc simulate``: one closed-loop simulated trial (participant, controller, task machine; no bus)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from studies import load_study
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    parser = subparsers.add_parser(
+        "simulate",
+        help="run one simulated trial and print its measures",
+        description="Example: sdc simulate --task stirring --condition sdc --trial 2 --seed 7 --json",
+    )
+    parser.add_argument("--task", required=True, help="toy_on_peg, pouring or stirring (or a task of --study)")
+    parser.add_argument("--condition", required=True, help="sdc, svf, direct or overhelp (or a condition of --study)")
+    parser.add_argument("--trial", type=int, required=True, help="trial number 1..6 of the condition's schedule")
+    parser.add_argument("--seed", type=int, default=0, help="simulated participant's seed (default 0)")
+    parser.add_argument("--skill", type=float, default=None, help="participant skill 0..1 (default: drawn from the seed)")
+    parser.add_argument("--study", default="paper_hri2018", help="study name in studies/ or a path to a study file")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(func=_run)
+    return parser
+
+
+def _run(args) -> int:
+    from sdc.simulation import simulate_trial
+
+    study = load_study(args.study)
+    summary = simulate_trial(args.task, args.condition, args.trial, args.seed, study=study, skill=args.skill)
+    setting = study.trial_setting(args.condition, args.trial)
+    if args.json:
+        print(json.dumps(summary.as_dict()))
+        return 0
+    params = ", ".join(f"{k}={v}" for k, v in setting.params().items())
+    print(f"{args.task} / {args.condition} trial {args.trial} ({setting.controller}{', ' + params if params else ''}), seed {args.seed}")
+    d = summary.as_dict()
+    print(f"  completion time     {d['completion_time_s']:8.2f} s  ({'completed' if d['completed'] else 'time limit'})")
+    print(f"  segments            {d['segments_completed']} / {d['segments_total']}")
+    print(f"  edge hits           {d['edge_hits']}")
+    print(f"  max overshoot       {d['max_overshoot_m'] * 100:8.2f} cm")
+    print(f"  mean deviation      {d['mean_deviation_m'] * 100:8.2f} cm, {d['mean_rotation_deviation_rad']:.3f} rad")
+    print(f"  RMS jerk            {d['rms_jerk']:8.1f} m/s^3")
+    print(f"  path length         {d['path_length_m']:8.3f} m")
+    return 0

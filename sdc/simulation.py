@@ -1,0 +1,79 @@
+"""One closed-loop simulated trial: participant -> controller -> task machine -> robot -> participant."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from robot_bridge.participant import Observation, ParticipantProfile, SimulatedParticipant
+from sdc.trial_metrics import TrialMetrics, TrialSummary
+from solver import EdgeBand, TaskMachine
+from studies import Study, load_study
+
+# robot(command6) -> the tool's 6D pose after the robot moved; the default robot tracks perfectly.
+RobotModel = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass
+class TrialRecord:
+    """The per-tick streams of a simulated trial (for tests and plots): times (s), hand, command, tool (6D)."""
+
+    t: list[float] = field(default_factory=list)
+    hand: list[np.ndarray] = field(default_factory=list)
+    command: list[np.ndarray] = field(default_factory=list)
+    tool: list[np.ndarray] = field(default_factory=list)
+    segment: list[int] = field(default_factory=list)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {k: np.asarray(v) for k, v in self.__dict__.items()}
+
+
+def simulate_trial(
+    task: str,
+    condition: str,
+    trial: int,
+    seed: int,
+    *,
+    study: Study | None = None,
+    skill: float | None = None,
+    robot: RobotModel | None = None,
+    record: TrialRecord | None = None,
+) -> TrialSummary:
+    """Run one trial of ``task`` in ``condition`` (trial 1..N of its schedule) with participant ``seed``."""
+    study = study or load_study()
+    task_model = study.task(task)
+    setting = study.trial_setting(condition, trial)
+    specs = study.segments(task)
+    start = study.start_pose(task)
+    machine = TaskMachine(specs, study.controller_factory(setting), start)
+    profile = ParticipantProfile.sample(seed, skill)
+    participant = SimulatedParticipant(specs, start, profile, seed=seed, metric=study.metric)
+    dt = 1.0 / study.model.control_rate_hz
+    band = None
+    if task_model.edge_band is not None:
+        b = task_model.edge_band
+        band = EdgeBand(b.center_m, b.normal, b.inner_radius_m, b.outer_radius_m, b.release_m)
+    metrics = TrialMetrics(study.metric, dt, band)
+    t_max = study.model.trial_time_limit_s
+    tool = start.copy()
+    laps = 0.0
+    t = 0.0
+    for k in range(int(round(t_max / dt))):
+        t = k * dt
+        out = participant.step(t, Observation(tool, machine.index))
+        curve = machine.curve
+        step = machine.update(out.hand_pose6, out.gripper_closed)
+        tool = robot(step.command) if robot else step.command
+        metrics.add(curve, step.command, tool)
+        laps = max(laps, step.laps)
+        if record is not None:
+            record.t.append(t)
+            record.hand.append(out.hand_pose6)
+            record.command.append(step.command)
+            record.tool.append(tool)
+            record.segment.append(step.segment_index)
+        if step.done:
+            break
+    return metrics.summary(machine, t + dt, t_max, laps)

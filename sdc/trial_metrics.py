@@ -1,0 +1,85 @@
+"""What one trial did, measured from its commanded path and the robot's tool (for `sdc simulate`)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from solver import EdgeBand, Metric6D, TaskMachine
+
+
+@dataclass(frozen=True)
+class TrialSummary:
+    """One trial's summary (SI units). The ``--json`` keys of ``sdc simulate`` are these field names."""
+
+    completion_time_s: float
+    completed: bool
+    segments_completed: int
+    segments_total: int
+    edge_hits: int
+    max_overshoot_m: float
+    mean_deviation_m: float
+    mean_rotation_deviation_rad: float
+    rms_jerk: float
+    path_length_m: float
+    laps: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+class TrialMetrics:
+    """Accumulates a trial tick by tick.
+
+    deviation: the commanded point's 6D nearest point on the active segment's idealized curve, split
+    into position distance (m) and rotation angle (rad). overshoot: how far (scaled m) the command
+    passed an open segment's goal along the curve's final direction. jerk: third difference of the
+    commanded position (m/s^3), RMS. Edge hits: the tool leaving the edge band (stirring).
+    """
+
+    def __init__(self, metric: Metric6D, dt_s: float, edge_band: EdgeBand | None) -> None:
+        self.metric = metric
+        self.dt = dt_s
+        self.edge_band = edge_band
+        self._positions: list[np.ndarray] = []
+        self._dev_pos: list[float] = []
+        self._dev_rot: list[float] = []
+        self.max_overshoot = 0.0
+
+    def add(self, machine_curve, command6: np.ndarray, tool6: np.ndarray) -> None:
+        """Record one tick: the curve active when ``command6`` was produced, and the tool pose."""
+        self._positions.append(command6[:3].copy())
+        if machine_curve is not None:
+            s = machine_curve.nearest(command6)
+            near = machine_curve.point(s)
+            self._dev_pos.append(float(np.linalg.norm(command6[:3] - near[:3])))
+            self._dev_rot.append(float(np.linalg.norm(command6[3:] - near[3:])))
+            if not machine_curve.closed:
+                end_dir = machine_curve.tangent(machine_curve.length)
+                past = float(np.dot(self.metric.scale(command6 - machine_curve.goal), end_dir))
+                self.max_overshoot = max(self.max_overshoot, past)
+        if self.edge_band is not None:
+            self.edge_band.update(tool6[:3])
+
+    def summary(self, machine: TaskMachine, elapsed_s: float, t_max_s: float, laps: float) -> TrialSummary:
+        pos = np.array(self._positions) if self._positions else np.zeros((0, 3))
+        path = float(np.sum(np.linalg.norm(np.diff(pos, axis=0), axis=1))) if len(pos) > 1 else 0.0
+        if len(pos) > 3:
+            jerk = np.diff(pos, n=3, axis=0) / self.dt**3
+            rms_jerk = float(np.sqrt(np.mean(np.sum(jerk**2, axis=1))))
+        else:
+            rms_jerk = 0.0
+        return TrialSummary(
+            completion_time_s=float(elapsed_s if machine.done else t_max_s),
+            completed=machine.done,
+            segments_completed=machine.index,
+            segments_total=len(machine.segments),
+            edge_hits=self.edge_band.hits if self.edge_band else 0,
+            max_overshoot_m=float(self.max_overshoot),
+            mean_deviation_m=float(np.mean(self._dev_pos)) if self._dev_pos else 0.0,
+            mean_rotation_deviation_rad=float(np.mean(self._dev_rot)) if self._dev_rot else 0.0,
+            rms_jerk=rms_jerk,
+            path_length_m=path,
+            laps=float(laps),
+        )
