@@ -97,17 +97,21 @@ class SimulatedParticipant:
         p = self.profile
         offset = self.rng.normal(0.0, p.stir_center_bias_m, 2)
         center = circle.center_xyz + offset[0] * circle.e1_xyz + offset[1] * circle.e2_xyz
+        rel = self.hand[:3] - center
+        start_radius = float(np.hypot(rel @ circle.e1_xyz, rel @ circle.e2_xyz))
+        own_radius = circle.radius * (1.0 + p.stir_radius_bias)
         self._stir = {
             "circle": circle,
             "center": center,
-            "radius": circle.radius * (1.0 + p.stir_radius_bias),
-            "angle": circle.angle_of(self.hand),
+            # The hand starts from where it is and eases (0.3 s) into its own circle: no cut inside it.
+            "radius": start_radius,
+            "radius_target": own_radius,
+            "angle": float(np.arctan2(rel @ circle.e2_xyz, rel @ circle.e1_xyz)),
             "omega": 2.0 * np.pi / p.lap_time_s,
             "t_last": t,
             "look_at": t + p.reaction_s,
             "wobble_phase": self.rng.uniform(0, 2 * np.pi, 2),
             "wobble_hz": self.rng.uniform(0.3, 0.9, 2),
-            "blend_from": self.hand.copy(),
             "t_begin": t,
         }
 
@@ -157,20 +161,24 @@ class SimulatedParticipant:
             s["t_last"] = t
             s["t_begin"] = t
             return
-        s["angle"] += s["omega"] * (t - s["t_last"])
+        dt = t - s["t_last"]
+        s["angle"] += s["omega"] * dt
         s["t_last"] = t
         if t >= s["look_at"]:
             # Watching the spoon: pull the own circle toward the pan's (radius and centre).
             tool = np.asarray(obs.tool_pose6, dtype=np.float64)
             r_tool = circle.radial_distance(tool[:3])
-            s["radius"] += 0.25 * p.correction_gain * (circle.radius - r_tool)
+            target = s["radius_target"] + 0.25 * p.correction_gain * (circle.radius - r_tool)
+            # People keep stirring a circle of about the pan's size, whatever the robot does.
+            s["radius_target"] = min(max(target, 0.6 * circle.radius), 1.4 * circle.radius)
             s["look_at"] = t + p.reaction_s + self.rng.uniform(0.0, 0.3)
-        wobble = p.stir_wobble_m * np.sin(2 * np.pi * s["wobble_hz"][0] * t + s["wobble_phase"][0])
+        # The hand eases into a corrected radius (time constant 0.3 s) instead of stepping to it.
+        s["radius"] += (s["radius_target"] - s["radius"]) * min(1.0, dt / 0.3)
+        ramp = min(1.0, (t - s["t_begin"]) / 1.0)  # wobble grows in over the first second
+        wobble = ramp * p.stir_wobble_m * np.sin(2 * np.pi * s["wobble_hz"][0] * t + s["wobble_phase"][0])
         radius = s["radius"] + wobble
         pos = s["center"] + radius * (np.cos(s["angle"]) * circle.e1_xyz + np.sin(s["angle"]) * circle.e2_xyz)
-        target = np.concatenate([pos, circle.rotation])
-        blend = min(1.0, (t - s["t_begin"]) / 1.0)  # the first second eases from where the hand was
-        self.hand = (1 - blend) * s["blend_from"] + blend * target
+        self.hand = np.concatenate([pos, circle.rotation])
 
     def step(self, t: float, observation: Observation) -> ParticipantOutput:
         """The hand pose and gripper at time ``t`` (s), having seen ``observation``."""

@@ -67,7 +67,7 @@ class ParticipantProfile:
             reaction_s=0.2 + 0.15 * novice,
             correction_gain=0.55 + 0.35 * k,
             lap_time_s=3.0 + 4.0 * novice,
-            stir_radius_bias=float(rng.normal(0.0, 0.05 + 0.25 * novice)),
+            stir_radius_bias=float(np.clip(rng.normal(0.0, 0.05 + 0.25 * novice), -0.4, 0.4)),
             stir_center_bias_m=0.004 + 0.015 * novice,
             stir_wobble_m=0.004 + 0.02 * novice,
         )
