@@ -73,7 +73,7 @@ class ReferenceSharedDynamicCurve:
         self._sweep(us, range(self.n - 1, -1, -1))
         spline, knots = self.spline()
         pieces = len(knots) - 1
-        if not self.projected_once or 2 * self.window + 1 >= pieces:
+        if (self.closed and not self.projected_once) or 2 * self.window + 1 >= pieces:
             candidates = range(pieces)
         else:
             k0 = int(np.floor(self.param))
