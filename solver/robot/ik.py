@@ -47,8 +47,8 @@ class IkConfig(BaseModel):
     acceleration_weight: float = Field(
         1e-4, ge=0, description="Penalty (m^2/rad^2) on the change of the joint step from the last tick."
     )
-    posture_weight: float = Field(
-        1e-5, ge=0, description="Pull (m^2/rad^2) toward posture_q, acting only in the task's null space."
+    posture_gain_per_s: float = Field(
+        1.0, ge=0, description="Null-space pull toward posture_q: share (1/s) of the posture offset wanted per second."
     )
     posture_q: tuple[float, ...] | None = Field(
         None, description="Rest posture (rad, 7 values) for the redundant DOF; None = the model's start_q."
@@ -69,8 +69,11 @@ class IkConfig(BaseModel):
     clearance_comfort_m: float = Field(
         0.03, ge=0, description="Comfort zone (m) above the margin: there the null space turns the arm away and the posture stops pushing it in."
     )
-    clearance_weight: float = Field(
-        1e-2, ge=0, description="Weight (1) of the null-space push out of the comfort zone (0 = only the hard margin)."
+    clearance_gain_per_s: float = Field(
+        5.0, ge=0, description="Null-space push out of the comfort zone: share (1/s) of the missing clearance wanted per second."
+    )
+    null_speed_rad_s: float = Field(
+        0.5, ge=0, description="Largest joint speed (rad/s) the null-space wishes (posture, clearance push) may ask for."
     )
     collision_activation_m: float = Field(
         0.10, gt=0, description="Pairs closer than this (m) get a clearance constraint in the tick's QP."
@@ -158,7 +161,6 @@ class IkSolver:
         p[K.P_W_ROT] = cfg.rotation_weight_m_per_rad
         p[K.P_W_VEL] = cfg.velocity_weight
         p[K.P_W_ACC] = cfg.acceleration_weight
-        p[K.P_W_POST] = cfg.posture_weight
         p[K.P_DAMP_MIN] = cfg.damping_min
         p[K.P_DAMP_ERR] = cfg.damping_error_gain
         p[K.P_DAMP_SING] = cfg.singular_damping_max
@@ -172,7 +174,9 @@ class IkSolver:
         p[K.P_CONV_POS] = cfg.converged_position_m
         p[K.P_CONV_ROT] = cfg.converged_rotation_rad
         p[K.P_COMFORT] = cfg.clearance_comfort_m
-        p[K.P_W_CLEAR] = cfg.clearance_weight
+        p[K.P_CLEAR_GAIN] = cfg.clearance_gain_per_s
+        p[K.P_POSTURE_GAIN] = cfg.posture_gain_per_s
+        p[K.P_NULL_SPEED] = cfg.null_speed_rad_s
         self._params = p
         self._max_iter = cfg.max_iterations
         self._reach_pos = cfg.reach_position_m
@@ -215,6 +219,7 @@ class IkSolver:
         if code:
             self._raise_input_error(code, target_p, target_R, q_in)
         W = self._W
+        self._params[K.P_DT] = dt
         if self._last_q is not None and (q_in == self._last_q).all():
             last_scale = dt / self._last_dt
         else:

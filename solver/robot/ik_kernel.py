@@ -31,7 +31,6 @@ P_W_POS = 0
 P_W_ROT = 1
 P_W_VEL = 2
 P_W_ACC = 3
-P_W_POST = 4
 P_DAMP_MIN = 5
 P_DAMP_ERR = 6
 P_DAMP_SING = 7
@@ -45,8 +44,11 @@ P_QP_ITER = 14
 P_CONV_POS = 15
 P_CONV_ROT = 16
 P_COMFORT = 17
-P_W_CLEAR = 18
-N_PARAMS = 19
+P_CLEAR_GAIN = 18
+P_POSTURE_GAIN = 19
+P_NULL_SPEED = 20
+P_DT = 21  # set every tick
+N_PARAMS = 22
 
 # layout of the ``info`` array
 I_POS_ERR = 0
@@ -299,50 +301,40 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
     if manip < th:
         ratio = 1.0 - manip / th
         mu += params[P_DAMP_SING] * ratio * ratio
-    # --- null-space projector of the weighted task ---
-    N_task = _null_projector(Jw, mu)
-    N = N_task
-    # The posture yields to clearance: a clearance row within the comfort zone that the posture
-    # would push into joins the posture's projector (pushing into an active row leaks, through the
-    # row's reaction, into the task error); rows the posture pulls away from stay out of it.
+    # --- the null-space step we would like (redundant DOF): posture, then clearance ---
+    N = _null_projector(Jw, mu)  # symmetric
+    dt = params[P_DT]
+    x_null = (N @ posture_offset) * min(1.0, params[P_POSTURE_GAIN] * dt)
     comfort = params[P_MARGIN] + params[P_COMFORT]
-    pull = N_task @ posture_offset
-    n_near = 0
+    push = np.zeros(n)
     for i in range(2 * n, m):
-        if dvals[i] < comfort and (A[i, :] @ pull) < 0.0:
-            n_near += 1
-    if n_near > 0:
-        Jn = np.empty((6 + n_near, n))
-        Jn[:6, :] = Jw
-        r = 6
-        for i in range(2 * n, m):
-            if dvals[i] < comfort and (A[i, :] @ pull) < 0.0:
-                Jn[r, :] = A[i, :]
-                r += 1
-        N = _null_projector(Jn, mu)
-    NtN = N.T @ N
+        if dvals[i] >= comfort:
+            continue
+        h = N @ A[i, :]  # null-space part of the clearance gradient (m/rad)
+        hh = h @ h
+        if hh < 1e-12:
+            continue
+        inward = h @ x_null
+        if inward < 0.0:  # the posture yields: drop its part that closes in on the body
+            x_null -= h * (inward / hh)
+        # minimum-norm null-space step that wins back a share of the missing clearance
+        push += h * (min(1.0, params[P_CLEAR_GAIN] * dt) * (comfort - dvals[i]) / hh)
+    x_null += push
+    cap = params[P_NULL_SPEED] * dt
+    big = 0.0
+    for s in range(n):
+        big = max(big, abs(x_null[s]))
+    if big > cap:
+        x_null *= cap / big
     # --- QP cost ---
     w_vel = params[P_W_VEL]
     w_acc = params[P_W_ACC]
-    w_post = params[P_W_POST]
-    H = Jw.T @ Jw + w_post * NtN
+    H = Jw.T @ Jw
     target = ew + Jw @ x_k
-    c = -(Jw.T @ target) - mu * x_k - w_acc * x_prev_tick - w_post * (NtN @ posture_offset)
+    c = -(Jw.T @ target) - mu * x_k - w_vel * x_null - w_acc * x_prev_tick
     diag = mu + w_vel + w_acc
     for s in range(n):
         H[s, s] += diag
-    # Inside the comfort zone, ask the task's null space (elbow swivel) for the missing clearance,
-    # so the arm turns away before the hard margin stops it (Relaxed-IK's soft collision term).
-    w_clear = params[P_W_CLEAR]
-    if w_clear > 0.0:
-        for i in range(2 * n, m):
-            if dvals[i] < comfort:
-                h = N_task.T @ A[i, :]
-                want = comfort - dvals[i] + h @ x_k
-                for r in range(n):
-                    c[r] -= w_clear * h[r] * want
-                    for s in range(n):
-                        H[r, s] += w_clear * h[r] * h[s]
     for s in range(n):
         out_x[s] = min(max(x_k[s], lo[s]), hi[s])
     iters = solve_qp_active_set(H, c, A, bvec, m, out_x, active, int(params[P_QP_ITER]))
