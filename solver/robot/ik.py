@@ -67,13 +67,13 @@ class IkConfig(BaseModel):
         0.02, ge=0, description="Clearance (m) the arm capsules keep from the torso, head and left arm."
     )
     clearance_comfort_m: float = Field(
-        0.03, ge=0, description="Comfort zone (m) above the margin: there the null space turns the arm away and the posture stops pushing it in."
+        0.05, ge=0, description="Comfort zone (m) above the margin: there the null space turns the arm away and the posture stops pushing it in."
     )
     clearance_gain_per_s: float = Field(
         5.0, ge=0, description="Null-space push out of the comfort zone: share (1/s) of the missing clearance wanted per second."
     )
     null_speed_rad_s: float = Field(
-        0.5, ge=0, description="Largest joint speed (rad/s) the null-space wishes (posture, clearance push) may ask for."
+        1.0, ge=0, description="Largest joint speed (rad/s) the null-space wishes (posture, clearance push) may ask for."
     )
     collision_activation_m: float = Field(
         0.10, gt=0, description="Pairs closer than this (m) get a clearance constraint in the tick's QP."
@@ -90,7 +90,7 @@ class IkConfig(BaseModel):
         1e-4, gt=0, description="Rotation error (rad) below which (with converged_position_m) a tick stops iterating."
     )
     relinearize_step_rad: float = Field(
-        3e-3, ge=0, description="Iterate again (re-linearise) only after a step larger than this (rad) on some joint."
+        5e-3, ge=0, description="Iterate again (re-linearise) only after a step larger than this (rad) on some joint."
     )
     reach_position_m: float = Field(
         1e-3, gt=0, description="A goal counts as reached (reachable=True) within this position error (m)..."

@@ -315,8 +315,9 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
         if hh < 1e-12:
             continue
         inward = h @ x_null
-        if inward < 0.0:  # the posture yields: drop its part that closes in on the body
-            x_null -= h * (inward / hh)
+        if inward < 0.0:  # the posture yields: drop its part that closes in on the body, fading in
+            depth = min(1.0, 2.0 * (comfort - dvals[i]) / max(params[P_COMFORT], 1e-9))
+            x_null -= h * (depth * inward / hh)
         # minimum-norm null-space step that wins back a share of the missing clearance
         push += h * (min(1.0, params[P_CLEAR_GAIN] * dt) * (comfort - dvals[i]) / hh)
     x_null += push

@@ -14,11 +14,11 @@ class LapCounter:
     2 pi; increments are unwrapped so a lap counts once however the point crosses the seam.
     """
 
-    def __init__(self, curve: IdealizedCurve) -> None:
+    def __init__(self, curve: IdealizedCurve, start_point6=None) -> None:
         if not curve.closed:
             raise ValueError("laps are counted on a closed curve only")
         self.curve = curve
-        self._last: float | None = None
+        self._last: float | None = None if start_point6 is None else self._angle(start_point6)
         self._total = 0.0
 
     def _angle(self, point6) -> float:
@@ -36,5 +36,5 @@ class LapCounter:
 
     @property
     def laps(self) -> float:
-        """Net laps (>= 0), in the direction travelled most."""
-        return abs(self._total) / (2.0 * np.pi)
+        """Net laps (>= 0), in the direction travelled most (rounded at 1e-9 lap, so n whole turns are n)."""
+        return round(abs(self._total) / (2.0 * np.pi), 9)

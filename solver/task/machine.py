@@ -63,7 +63,7 @@ class TaskMachine:
         spec = self.segments[index]
         self.curve = spec.curve.restarted_at(self.pose)
         self.controller = self.factory(self.curve)
-        self.laps = LapCounter(self.curve) if self.curve.closed else None
+        self.laps = LapCounter(self.curve, self.pose) if self.curve.closed else None
 
     @property
     def done(self) -> bool:

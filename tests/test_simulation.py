@@ -1,0 +1,54 @@
+"""`sdc simulate`: closed-loop trials, and the paper's claim (section 3.2) that SDC does not skate past goals."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from sdc.simulation import simulate_trial
+
+KEYS = {"completion_time_s", "segments_completed", "segments_total", "edge_hits", "max_overshoot_m",
+        "mean_deviation_m", "rms_jerk", "path_length_m"}
+
+
+@pytest.mark.parametrize("task", ["toy_on_peg", "pouring", "stirring"])
+def test_section_3_2_sdc_never_overshoots_a_segment_goal_by_more_than_1_cm(task):
+    for condition, trials in (("sdc", (2, 3, 4, 5)), ("overhelp", (2,))):
+        for trial in trials:
+            for seed in range(4):
+                s = simulate_trial(task, condition, trial, seed)
+                assert s.max_overshoot_m <= 0.01, (task, condition, trial, seed, s)
+                assert s.completed, (task, condition, trial, seed, s)
+
+
+def test_section_3_2_virtual_fixtures_do_skate_past_goals_with_the_papers_values():
+    worst = max(simulate_trial("toy_on_peg", "svf", 2, seed).max_overshoot_m for seed in range(4))
+    assert worst > 0.02  # the failure the paper predicts, measured (see the issue's note for the table)
+
+
+def test_assistance_keeps_the_command_nearer_the_idealized_curve():
+    dev = {trial: simulate_trial("stirring", "sdc", trial, 1).mean_deviation_m for trial in (2, 3, 4, 5)}
+    assert dev[2] < dev[3] < dev[4] < dev[5]
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "sdc", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_sdc_simulate_json_has_the_contract_keys():
+    out = _cli("simulate", "--task", "pouring", "--condition", "sdc", "--trial", "3", "--seed", "2", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert KEYS <= set(data)
+    assert data["segments_total"] == 4 and 0 <= data["segments_completed"] <= 4
+    assert data == simulate_trial("pouring", "sdc", 3, 2).as_dict()
+
+
+def test_sdc_simulate_readable_output_and_errors():
+    out = _cli("simulate", "--task", "stirring", "--condition", "svf", "--trial", "2")
+    assert out.returncode == 0 and "edge hits" in out.stdout and "k_u=0.1" in out.stdout
+    bad = _cli("simulate", "--task", "pour", "--condition", "sdc", "--trial", "2")
+    assert bad.returncode == 2 and "unknown task 'pour'; known: toy_on_peg, pouring, stirring" in bad.stderr
+    bad = _cli("simulate", "--task", "pouring", "--condition", "sdc", "--trial", "9")
+    assert bad.returncode == 2 and "1..6" in bad.stderr
