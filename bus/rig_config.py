@@ -1,0 +1,213 @@
+"""The rig configuration: one YAML file per rig (``rigs/default.yaml`` in the repository).
+
+    cfg = load_rig_config()                      # $SDC_RIG_CONFIG, else rigs/default.yaml, else built-in
+    cfg = load_rig_config("rigs/lab.yaml")       # an explicit file
+    cfg.mocap.rate_hz, cfg.hubo.watchdog_timeout_s, cfg.zenoh.port
+
+Every field is documented with its SI unit. Unknown fields are errors (a typo never silently falls
+back to a default), and every error names the file, the field and what is allowed.
+The built-in defaults equal ``rigs/default.yaml`` (a test keeps them equal), so an installed package
+without the repository still starts with the same rig.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Literal
+
+import pydantic
+import yaml
+
+from bus.errors import RigConfigError
+from bus.keys import NAME_PATTERN
+
+DEFAULT_RIG_FILE = Path(__file__).resolve().parent.parent / "rigs" / "default.yaml"
+"""``rigs/default.yaml`` beside the ``bus`` package (the repository root with ``pip install -e .``)."""
+ENV_VAR = "SDC_RIG_CONFIG"
+"""Environment variable naming the rig file to use when no path is given."""
+
+MOCAP_BACKENDS = ("vicon", "optitrack", "qualisys", "vrpn", "mock", "replay", "synthetic", "gizmo")
+"""Mocap backends: libmotioncapture trackers (vicon, optitrack, qualisys, vrpn, mock), replay, synthetic, gizmo."""
+HUBO_BACKENDS = ("sim", "real")
+"""Hubo backends: the simulated arm, or the adapter to a real controller."""
+
+_Name = pydantic.constr(pattern=f"^{NAME_PATTERN.pattern}$")
+
+
+class _Section(pydantic.BaseModel):
+    model_config = pydantic.ConfigDict(frozen=True, extra="forbid", use_attribute_docstrings=True, allow_inf_nan=False)
+
+
+class ZenohSettings(_Section):
+    """How this process joins the bus.
+
+    Default (``peer``, no endpoints given), every process on one machine: each listens on an ephemeral
+    loopback port and tries to listen on the rendezvous port ``tcp/127.0.0.1:<port>`` as well (the first
+    process gets it, the others' attempt fails harmlessly), and connects to that rendezvous port; gossip
+    then tells every peer the others' ephemeral ports, so they form a full mesh. If the process holding
+    the rendezvous port exits, the mesh stays up and the next process to start takes the port over (the
+    others reconnect to it within ``connect_retry_max_s``). A router started with ``sdc router`` on the same
+    port plays the rendezvous role just as well. Multicast scouting stays off (it links over other
+    interfaces), so nothing leaves loopback.
+
+    Several machines: give ``listen`` (this machine's LAN endpoint, e.g. ``tcp/192.168.1.20:7447``) and
+    ``connect`` (the others', or one router's ``tcp/192.168.1.10:7447``), or a full Zenoh ``config_file``.
+    """
+
+    mode: Literal["peer", "client", "router"] = "peer"
+    """Zenoh mode of ordinary processes (``sdc router`` always runs as a router)."""
+    port: int = pydantic.Field(default=7447, ge=1, le=65535)
+    """Rendezvous TCP port on 127.0.0.1 of the default loopback scheme (and of ``sdc router``)."""
+    listen: list[str] | None = None
+    """Explicit listen endpoints (e.g. ``tcp/192.168.1.20:0``); None = the loopback scheme above."""
+    connect: list[str] | None = None
+    """Explicit connect endpoints (e.g. ``tcp/192.168.1.10:7447``); None = the rendezvous port."""
+    router: str | None = None
+    """Endpoint of a Zenoh router to connect to (e.g. ``tcp/192.168.1.10:7447``); replaces the rendezvous port."""
+    multicast_scouting: bool = False
+    """Zenoh multicast scouting (off: it finds peers over every interface, not only loopback)."""
+    gossip: bool = True
+    """Gossip scouting: peers learn each other's endpoints through the ones they are connected to."""
+    connect_retry_max_s: float = pydantic.Field(default=1.0, gt=0.0, le=60.0)
+    """Longest wait between two attempts to (re)connect a connect endpoint (s)."""
+    config_file: Path | None = None
+    """A Zenoh JSON5 config file used as is instead of everything above (relative to the rig file)."""
+
+
+class MocapSettings(_Section):
+    """The mocap bridge: which tracker, which body, how fast."""
+
+    backend: Literal["vicon", "optitrack", "qualisys", "vrpn", "mock", "replay", "synthetic", "gizmo"] = "mock"
+    """Tracker backend (see :data:`MOCAP_BACKENDS`)."""
+    name: _Name = "hand"
+    """Node name of the bridge (its liveliness key is ``alive/mocap/<name>``)."""
+    host: str | None = None
+    """Tracker host for vicon/optitrack/qualisys/vrpn (``host`` or ``host:port``; e.g. ``192.168.1.5``)."""
+    rigid_body: str = pydantic.Field(default="hand", min_length=1, max_length=128)
+    """Name of the hand's rigid body in the tracker."""
+    rate_hz: float = pydantic.Field(default=100.0, gt=0.0, le=10000.0)
+    """Publish rate of hand samples (Hz)."""
+    stale_timeout_s: float = pydantic.Field(default=0.1, gt=0.0, le=10.0)
+    """A tracker frame older than this is published as invalid (s)."""
+    connect_report_s: float = pydantic.Field(default=3.0, gt=0.0, le=60.0)
+    """If the tracker has not answered after this, report it unreachable on ``events`` (s)."""
+    connect_retry_s: float = pydantic.Field(default=10.0, gt=0.0, le=600.0)
+    """Restart a connection attempt that is still hanging after this (s)."""
+    replay_file: Path | None = None
+    """CSV of timestamped poses for the replay backend (relative to the rig file)."""
+    replay_loop: bool = True
+    """Replay: start over at the end (else publish invalid samples after the last row)."""
+    mock_rigid_bodies: str = "hand(0.4,-0.2,0.0,1,0,0,0)"
+    """libmotioncapture mock bodies: ``name(x,y,z,qw,qx,qy,qz)`` (m), ``;``-separated."""
+
+
+class HuboSettings(_Section):
+    """The Hubo bridge: backend, safety timing, state rate."""
+
+    backend: Literal["sim", "real"] = "sim"
+    """Device backend (see :data:`HUBO_BACKENDS`)."""
+    name: _Name = "arm"
+    """Node name of the bridge (its liveliness key is ``alive/hubo/<name>``)."""
+    watchdog_timeout_s: float = pydantic.Field(default=0.1, gt=0.0, le=5.0)
+    """Hold when the last valid command is older than this (s)."""
+    state_rate_hz: float = pydantic.Field(default=100.0, ge=1.0, le=2000.0)
+    """Rate of the safety loop and of the published ``robot/state`` (Hz)."""
+    sim_time_constant_s: float = pydantic.Field(default=0.05, gt=0.0, le=10.0)
+    """Simulated arm: first-order lag time constant of each joint (s)."""
+    sim_gripper_rate: float = pydantic.Field(default=2.0, gt=0.0, le=100.0)
+    """Simulated gripper: closure speed (1/s, full travel in 1/rate s)."""
+    real_host: str = "127.0.0.1"
+    """Real adapter: host of the robot-side server (see robot_bridge/hubo/backends/real.py)."""
+    real_port: int = pydantic.Field(default=7601, ge=1, le=65535)
+    """Real adapter: TCP port of the robot-side server."""
+    real_timeout_s: float = pydantic.Field(default=0.05, gt=0.0, le=5.0)
+    """Real adapter: socket timeout of one request (s)."""
+
+
+class MimicrySettings(_Section):
+    """Calibration of the hand-to-robot mapping."""
+
+    rotation_mocap_to_robot: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    """Rotation from the mocap frame to the robot's task frame, unit quaternion ``[x, y, z, w]``."""
+    translation_scale: float = pydantic.Field(default=1.0, gt=0.0, le=10.0)
+    """Robot displacement per hand displacement (m/m)."""
+
+    @pydantic.field_validator("rotation_mocap_to_robot")
+    @classmethod
+    def _unit(cls, q):
+        norm = sum(x * x for x in q) ** 0.5
+        if abs(norm - 1.0) > 1e-3:
+            raise ValueError(f"must be a unit quaternion [x, y, z, w]; its norm is {norm:.6g}")
+        return tuple(x / norm for x in q)
+
+
+class LivelinessSettings(_Section):
+    """How fast a lost process is noticed."""
+
+    lease_s: float = pydantic.Field(default=1.0, ge=0.1, le=60.0)
+    """Zenoh transport lease (s): a hung process (no keep-alives) is dropped after at most this;
+    a killed one is noticed as soon as its sockets close (a few ms on one machine)."""
+
+
+class RigConfig(_Section):
+    """One rig: its name and the settings of every process on it."""
+
+    name: _Name = "default"
+    """Rig name: every key lives under ``sdc/<name>/``."""
+    zenoh: ZenohSettings = ZenohSettings()
+    mocap: MocapSettings = MocapSettings()
+    hubo: HuboSettings = HuboSettings()
+    mimicry: MimicrySettings = MimicrySettings()
+    liveliness: LivelinessSettings = LivelinessSettings()
+    source: Path | None = pydantic.Field(default=None, exclude=True)
+    """The file it was loaded from (None for built-in defaults); relative paths resolve against it."""
+
+    def resolve(self, path: Path | None) -> Path | None:
+        """``path`` made absolute against the rig file's folder (unchanged if absolute or None)."""
+        if path is None or path.is_absolute() or self.source is None:
+            return path
+        return (self.source.parent / path).resolve()
+
+
+def load_rig_config(path: str | os.PathLike | None = None) -> RigConfig:
+    """The rig from ``path``, else ``$SDC_RIG_CONFIG``, else ``rigs/default.yaml``, else built-in defaults."""
+    if path is None:
+        path = os.environ.get(ENV_VAR) or (DEFAULT_RIG_FILE if DEFAULT_RIG_FILE.is_file() else None)
+    if path is None:
+        return RigConfig()
+    file = Path(path)
+    try:
+        text = file.read_text()
+    except OSError as exc:
+        raise RigConfigError(f"rig config {file}: cannot read ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text) or {}
+    except yaml.YAMLError as exc:
+        raise RigConfigError(f"rig config {file}: not valid YAML ({exc})") from None
+    return rig_config_from_dict(data, source=file.resolve())
+
+
+def rig_config_from_dict(data, *, source: Path | None = None) -> RigConfig:
+    """Validate a mapping (e.g. parsed YAML) into a RigConfig; RigConfigError names each bad field."""
+    where = f"rig config {source}" if source else "rig config"
+    if not isinstance(data, dict):
+        raise RigConfigError(f"{where}: top level must be a mapping of sections; got {type(data).__name__}")
+    try:
+        return RigConfig.model_validate({**data, "source": source})
+    except pydantic.ValidationError as exc:
+        raise RigConfigError(f"{where}: " + "; ".join(_describe(e) for e in exc.errors(include_url=False))) from None
+
+
+def _describe(err) -> str:
+    loc = ".".join(str(p) for p in err["loc"])
+    if err["type"] == "extra_forbidden":
+        model = RigConfig
+        for part in err["loc"][:-1]:
+            field = model.model_fields.get(str(part))
+            model = field.annotation if field is not None else None
+            if model is None or not isinstance(model, type):
+                break
+        known = ", ".join(f for f in model.model_fields if f != "source") if isinstance(model, type) and issubclass(model, pydantic.BaseModel) else "?"
+        return f"{loc}: unknown field; known: {known}"
+    return f"{loc}: {err['msg']} (got {err.get('input')!r})"

@@ -1,0 +1,115 @@
+"""The transport interface every process uses: publish/subscribe of bytes and liveliness.
+
+Two implementations honour the same contract (tests/bus/test_transport_contract.py runs on both):
+:class:`bus.memory.MemoryTransport` (one process, no network) and
+:class:`bus.zenoh_transport.ZenohTransport` (Zenoh peers/routers on loopback or a LAN).
+
+Contract:
+
+- ``subscribe(expr, cb)`` calls ``cb(key, payload)`` for every payload published on a key matched by
+  ``expr`` (``*`` one chunk, ``**`` any chunks), by any transport on the bus including this one, after
+  the call returns. Callbacks run on a transport thread (Zenoh) or in the publisher's thread (memory):
+  keep them short, never block in them; an exception in a callback is logged and swallowed.
+- ``declare_publisher(key, reliable=...)``: ``reliable=True`` never drops (the publisher may wait
+  when the receiver is slow); ``False`` may drop under congestion (latest-wins telemetry).
+- ``declare_liveliness(key)`` returns a token: the key is alive until the token is closed, the
+  transport is closed, or the process dies.
+- ``watch_liveliness(expr, on_change)`` calls ``on_change(key, True)`` for every token already alive
+  (history) and later ones, and ``on_change(key, False)`` when one goes away.
+- Everything returned has ``close()`` (idempotent); the transport is a context manager and closing it
+  closes everything it declared. Using a closed transport raises :class:`bus.errors.TransportError`.
+"""
+
+from __future__ import annotations
+
+import abc
+import logging
+from typing import Callable
+
+Callback = Callable[[str, bytes], None]
+"""``callback(key, payload)`` of a subscription."""
+LivelinessCallback = Callable[[str, bool], None]
+"""``on_change(key, alive)`` of a liveliness watch."""
+
+log = logging.getLogger("bus")
+
+
+class Closable(abc.ABC):
+    """Something declared on a transport; ``close()`` undeclares it (idempotent)."""
+
+    @abc.abstractmethod
+    def close(self) -> None: ...
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class Subscription(Closable):
+    """A live subscription or liveliness watch; ``close()`` stops the callbacks."""
+
+
+class LivelinessToken(Closable):
+    """A declared liveliness token; ``close()`` makes its key go away for every watcher."""
+
+    key: str
+
+
+class Publisher(Closable):
+    """A declared publisher on one key with a fixed delivery."""
+
+    key: str
+    reliable: bool
+
+    @abc.abstractmethod
+    def put(self, payload: bytes) -> None:
+        """Publish ``payload`` (bytes) on this publisher's key."""
+
+
+class Transport(abc.ABC):
+    """Publish/subscribe of bytes on key expressions, with liveliness. See the module docstring."""
+
+    @abc.abstractmethod
+    def publish(self, key: str, payload: bytes, *, reliable: bool = True) -> None:
+        """One-shot publish of ``payload`` on ``key`` (reliable by default)."""
+
+    @abc.abstractmethod
+    def declare_publisher(self, key: str, *, reliable: bool, express: bool = False) -> Publisher:
+        """A publisher on ``key``: ``reliable`` (never drops) or latest-wins; ``express`` skips batching."""
+
+    @abc.abstractmethod
+    def subscribe(self, key_expr: str, callback: Callback) -> Subscription:
+        """Call ``callback(key, payload)`` for each payload on a key matched by ``key_expr``."""
+
+    @abc.abstractmethod
+    def declare_liveliness(self, key: str) -> LivelinessToken:
+        """Declare ``key`` alive until the token is closed or this process is gone."""
+
+    @abc.abstractmethod
+    def watch_liveliness(self, key_expr: str, on_change: LivelinessCallback) -> Subscription:
+        """Call ``on_change(key, alive)`` for tokens matched by ``key_expr`` (current ones first)."""
+
+    @abc.abstractmethod
+    def close(self) -> None:
+        """Close everything declared on this transport (idempotent)."""
+
+    @property
+    @abc.abstractmethod
+    def closed(self) -> bool:
+        """True after :meth:`close`."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def safe_call(fn, *args) -> None:
+    """Run a user callback, logging (never raising) its exception: a bad callback must not kill the transport."""
+    try:
+        fn(*args)
+    except Exception:  # noqa: BLE001 - callbacks are user code; the transport must survive them
+        log.exception("bus: callback %r raised; ignored", getattr(fn, "__qualname__", fn))

@@ -1,0 +1,60 @@
+"""Event: something that happened, from any process (key ``events``, JSON)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import pydantic
+
+from bus.clock import now_ns
+from bus.wire.json_codec import decode_json, encode_json
+
+
+class EventKind:
+    """Event kinds the bridges publish (a kind is any ``[a-z][a-z0-9_.-]*``; these are the known ones)."""
+
+    TRACKER_CONNECTING = "mocap.connecting"
+    TRACKER_CONNECTED = "mocap.connected"
+    TRACKER_UNREACHABLE = "mocap.unreachable"
+    """The tracker did not answer within the report timeout (detail: backend, host, waited_s)."""
+    TRACKER_ERROR = "mocap.error"
+    TRACKER_LOST_BODY = "mocap.body_lost"
+    TRACKER_FOUND_BODY = "mocap.body_found"
+    HUBO_HOLD = "hubo.hold"
+    """The arm holds (detail: reason, and the age of the last command in s for a watchdog hold)."""
+    HUBO_RESUME = "hubo.resume"
+    HUBO_DEVICE_ERROR = "hubo.device_error"
+    PAYLOAD_REJECTED = "payload.rejected"
+    """A payload on a key failed validation (detail: key, reason, count since the last report)."""
+    PEER_LOST = "peer.lost"
+    PEER_FOUND = "peer.found"
+
+
+class Event(pydantic.BaseModel):
+    """One event: ``kind`` says what, ``detail`` carries its JSON data."""
+
+    model_config = pydantic.ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    v: Literal[1] = 1
+    """Message version."""
+    kind: Annotated[str, pydantic.StringConstraints(pattern=r"^[a-z][a-z0-9_.\-]{0,63}$")]
+    """What happened (see :class:`EventKind`), e.g. ``hubo.hold``."""
+    source: str = pydantic.Field(default="", max_length=128)
+    """Who reports it, ``<role>/<name>`` (e.g. ``hubo/arm``)."""
+    t_ns: int = pydantic.Field(default_factory=now_ns, ge=0, lt=2**64)
+    """When it happened, ns since the Unix epoch."""
+    level: Literal["info", "warning", "error"] = "info"
+    """Severity."""
+    message: str = pydantic.Field(default="", max_length=1024)
+    """A human-readable line for the console."""
+    detail: dict[str, pydantic.JsonValue] = pydantic.Field(default_factory=dict)
+    """JSON data of the event (units in the key names, e.g. ``age_s``)."""
+
+    def to_bytes(self) -> bytes:
+        """UTF-8 JSON (<= 64 KiB)."""
+        return encode_json("Event", self)
+
+    @classmethod
+    def from_bytes(cls, data) -> "Event":
+        """Decode and validate; raises :class:`bus.errors.WireError` naming the field and what is allowed."""
+        return decode_json(cls, data)

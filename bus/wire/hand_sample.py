@@ -1,0 +1,84 @@
+"""HandSample: one hand pose from the mocap bridge (key ``mocap/hand``)."""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+
+import numpy as np
+
+from bus.errors import WireError
+from bus.wire.codec import HEADER, PayloadType, check_length, check_u64, pack_header, unpack_header, vector
+
+VERSION = 1
+_BODY = struct.Struct("<B3d4d")  # valid, position (3), quaternion xyzw (4)
+SIZE = HEADER.size + _BODY.size
+"""Encoded size: 77 bytes."""
+
+QUATERNION_NORM_TOLERANCE = 1e-3
+"""A valid quaternion's norm must be within this of 1 (it is then renormalised)."""
+
+
+@dataclass(frozen=True, eq=False)
+class HandSample:
+    """The tracked hand rigid body at one instant, in the mocap frame.
+
+    ``valid=False`` means occluded, missing or not (yet) tracked: ``position`` and ``quaternion`` are
+    then None; a lost body is never reported as a zero pose. A valid sample's quaternion is
+    renormalised (its norm must be 1 within :data:`QUATERNION_NORM_TOLERANCE`).
+    """
+
+    seq: int
+    """Sequence number of the source (u64)."""
+    t_ns: int
+    """Source timestamp: when the tracker frame was received, ns since the Unix epoch (u64)."""
+    valid: bool
+    """True when the body was tracked in this frame."""
+    position: np.ndarray | None = None
+    """Position (m), shape (3,), in the mocap frame; None when not valid."""
+    quaternion: np.ndarray | None = None
+    """Orientation as a unit quaternion ``[x, y, z, w]``, shape (4,); None when not valid."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "seq", check_u64("HandSample.seq", self.seq))
+        object.__setattr__(self, "t_ns", check_u64("HandSample.t_ns", self.t_ns))
+        if not isinstance(self.valid, (bool, np.bool_)):
+            raise WireError(f"HandSample.valid must be a bool; got {self.valid!r}")
+        object.__setattr__(self, "valid", bool(self.valid))
+        if not self.valid:
+            object.__setattr__(self, "position", None)
+            object.__setattr__(self, "quaternion", None)
+            return
+        if self.position is None or self.quaternion is None:
+            raise WireError("HandSample: a valid sample needs position (3,) m and quaternion (4,) xyzw")
+        object.__setattr__(self, "position", vector("HandSample.position", self.position, (3,)))
+        quat = vector("HandSample.quaternion", self.quaternion, (4,))
+        norm = float(np.linalg.norm(quat))
+        if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
+            raise WireError(f"HandSample.quaternion must be a unit quaternion [x, y, z, w]; its norm is {norm:.6g}")
+        object.__setattr__(self, "quaternion", vector("HandSample.quaternion", quat / norm, (4,)))
+
+    @classmethod
+    def missing(cls, seq: int, t_ns: int) -> "HandSample":
+        """An invalid (occluded / missing) sample."""
+        return cls(seq=seq, t_ns=t_ns, valid=False)
+
+    def to_bytes(self) -> bytes:
+        """The 77-byte wire form."""
+        if self.valid:
+            pose = (*self.position, *self.quaternion)
+        else:
+            pose = (float("nan"),) * 7
+        return pack_header(PayloadType.HAND_SAMPLE, VERSION, self.seq, self.t_ns) + _BODY.pack(int(self.valid), *pose)
+
+    @classmethod
+    def from_bytes(cls, data) -> "HandSample":
+        """Decode and validate; raises :class:`bus.errors.WireError` naming the problem."""
+        seq, t_ns = unpack_header(data, PayloadType.HAND_SAMPLE, VERSION, "HandSample")
+        check_length(data, SIZE, "HandSample")
+        valid, *pose = _BODY.unpack_from(data, HEADER.size)
+        if valid not in (0, 1):
+            raise WireError(f"HandSample: valid flag must be 0 or 1; got {valid}")
+        if not valid:
+            return cls.missing(seq, t_ns)
+        return cls(seq=seq, t_ns=t_ns, valid=True, position=pose[:3], quaternion=pose[3:])

@@ -1,0 +1,52 @@
+"""JointCommand: the arm's joint targets from the solver (key ``robot/command``)."""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+
+import numpy as np
+
+from bus.wire.codec import HEADER, PayloadType, check_length, check_u64, number, pack_header, unpack_header, vector
+
+VERSION = 1
+N_JOINTS = 7
+_BODY = struct.Struct("<7dd")  # q (7), gripper
+SIZE = HEADER.size + _BODY.size
+"""Encoded size: 84 bytes."""
+
+
+@dataclass(frozen=True, eq=False)
+class JointCommand:
+    """Target joint positions of the 7-DOF arm and the gripper closure.
+
+    The Hubo bridge clamps the target to the joint limits and the joint speed limits before use and
+    reports that in :class:`bus.wire.JointState` (``clipped``).
+    """
+
+    seq: int
+    """Sequence number of the solver (u64)."""
+    t_ns: int
+    """Source timestamp: when the solver produced the command, ns since the Unix epoch (u64)."""
+    q: np.ndarray
+    """Joint targets (rad), shape (7,), finite, in the order of ``solver.robot.ARM_JOINTS``."""
+    gripper: float = 0.0
+    """Gripper closure in [0, 1]: 0 open, 1 closed (dimensionless)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "seq", check_u64("JointCommand.seq", self.seq))
+        object.__setattr__(self, "t_ns", check_u64("JointCommand.t_ns", self.t_ns))
+        object.__setattr__(self, "q", vector("JointCommand.q", self.q, (N_JOINTS,)))
+        object.__setattr__(self, "gripper", number("JointCommand.gripper", self.gripper, 0.0, 1.0))
+
+    def to_bytes(self) -> bytes:
+        """The 84-byte wire form."""
+        return pack_header(PayloadType.JOINT_COMMAND, VERSION, self.seq, self.t_ns) + _BODY.pack(*self.q, self.gripper)
+
+    @classmethod
+    def from_bytes(cls, data) -> "JointCommand":
+        """Decode and validate; raises :class:`bus.errors.WireError` naming the problem."""
+        seq, t_ns = unpack_header(data, PayloadType.JOINT_COMMAND, VERSION, "JointCommand")
+        check_length(data, SIZE, "JointCommand")
+        *q, gripper = _BODY.unpack_from(data, HEADER.size)
+        return cls(seq=seq, t_ns=t_ns, q=q, gripper=gripper)

@@ -1,0 +1,46 @@
+# The default rig: every process on this machine, the libmotioncapture mock tracker and the
+# simulated Hubo. Copy this file for a lab rig and pass it with --rig-config FILE (or set
+# SDC_RIG_CONFIG). Units: m, rad, s, Hz. Every field is documented in bus/rig_config.py.
+name: default                     # every key lives under sdc/<name>/
+
+zenoh:
+  mode: peer                      # peer | client | router
+  port: 7447                      # rendezvous port on 127.0.0.1 (also `sdc router`'s port)
+  listen: null                    # explicit listen endpoints, e.g. [tcp/192.168.1.20:0]; null = loopback scheme
+  connect: null                   # explicit connect endpoints, e.g. [tcp/192.168.1.10:7447]
+  router: null                    # a router endpoint to connect to instead of the rendezvous port
+  multicast_scouting: false       # off: scouting would link over other interfaces
+  gossip: true                    # peers learn each other's endpoints (full mesh on one machine)
+  connect_retry_max_s: 1.0        # longest wait between reconnect attempts (s)
+  config_file: null               # a full Zenoh JSON5 config used as is instead of the above
+
+mocap:
+  backend: mock                   # vicon | optitrack | qualisys | vrpn | mock | replay | synthetic | gizmo
+  name: hand                      # liveliness key alive/mocap/<name>
+  host: null                      # tracker host[:port] for vicon/optitrack/qualisys/vrpn
+  rigid_body: hand                # the hand's rigid body name in the tracker
+  rate_hz: 100.0                  # publish rate (Hz)
+  stale_timeout_s: 0.1            # a frame older than this is published as invalid (s)
+  connect_report_s: 3.0           # report an unanswered tracker as unreachable after this (s)
+  connect_retry_s: 10.0           # restart a connection attempt still hanging after this (s)
+  replay_file: null               # CSV t_s,x,y,z,qx,qy,qz,qw for the replay backend
+  replay_loop: true               # replay: start over at the end
+  mock_rigid_bodies: "hand(0.4,-0.2,0.0,1,0,0,0)"   # mock tracker bodies name(x,y,z,qw,qx,qy,qz) (m)
+
+hubo:
+  backend: sim                    # sim | real
+  name: arm                       # liveliness key alive/hubo/<name>
+  watchdog_timeout_s: 0.1         # hold when the last valid command is older than this (s)
+  state_rate_hz: 100.0            # safety loop and robot/state rate (Hz)
+  sim_time_constant_s: 0.05       # simulated joints' first-order lag (s)
+  sim_gripper_rate: 2.0           # simulated gripper closure speed (1/s)
+  real_host: 127.0.0.1            # real adapter: robot-side server host
+  real_port: 7601                 # real adapter: robot-side server TCP port
+  real_timeout_s: 0.05            # real adapter: timeout of one request (s)
+
+mimicry:
+  rotation_mocap_to_robot: [0.0, 0.0, 0.0, 1.0]   # unit quaternion [x, y, z, w], mocap -> robot task frame
+  translation_scale: 1.0          # robot displacement per hand displacement (m/m)
+
+liveliness:
+  lease_s: 1.0                    # a hung process is dropped after at most this (s); a killed one in ms

@@ -1,0 +1,209 @@
+"""Wire payloads: round trips and rejection of malformed, NaN, oversized and wrong-version data."""
+
+from __future__ import annotations
+
+import json
+import struct
+
+import numpy as np
+import pytest
+
+from bus import (
+    MAX_JSON_BYTES,
+    MAX_POINTS,
+    Event,
+    HandSample,
+    HoldReason,
+    JointCommand,
+    JointState,
+    SolverState,
+    TrialControl,
+    WireError,
+)
+from bus.wire import codec
+
+Q = np.linspace(-1.0, 1.0, 7)
+
+
+def _samples():
+    return {
+        "hand": HandSample(seq=3, t_ns=10**18, valid=True, position=[0.1, -0.2, 0.3], quaternion=[0, 0, np.sin(0.2), np.cos(0.2)]),
+        "command": JointCommand(seq=2**64 - 1, t_ns=5, q=Q, gripper=1.0),
+        "state": JointState(seq=7, t_ns=8, q=Q, dq=-Q, gripper=0.25, held=True, clipped=True, hold_reason=HoldReason.WATCHDOG, command_seq=6),
+        "solver": SolverState(
+            seq=1, t_ns=2, particles=np.arange(60.0).reshape(10, 6), curve=np.ones((50, 6)), ideal=np.zeros((3, 6)),
+            projection=np.arange(6.0), hand=None, segment=2, controller_s=1e-4, ik_s=3e-5, total_s=2e-4,
+        ),
+    }
+
+
+BINARY = list(_samples())
+
+
+def _fields(obj):
+    return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in vars(obj).items()}
+
+
+@pytest.mark.parametrize("name", BINARY)
+def test_binary_round_trip_is_exact(name):
+    obj = _samples()[name]
+    back = type(obj).from_bytes(obj.to_bytes())
+    assert _fields(back) == _fields(obj)
+
+
+def test_sizes_are_compact():
+    s = _samples()
+    assert len(s["hand"].to_bytes()) == 77
+    assert len(s["command"].to_bytes()) == 84
+    assert len(s["state"].to_bytes()) == 150
+
+
+def test_missing_hand_is_invalid_never_a_zero_pose():
+    missing = HandSample.missing(seq=4, t_ns=9)
+    back = HandSample.from_bytes(missing.to_bytes())
+    assert back.valid is False and back.position is None and back.quaternion is None
+    with pytest.raises(WireError, match="valid sample needs"):
+        HandSample(seq=1, t_ns=1, valid=True)
+
+
+@pytest.mark.parametrize("name", BINARY)
+def test_wrong_magic_type_version_and_length_are_named(name):
+    obj = _samples()[name]
+    data = bytearray(obj.to_bytes())
+    cls = type(obj)
+    with pytest.raises(WireError, match="magic"):
+        cls.from_bytes(b"XX" + bytes(data[2:]))
+    other = bytearray(data)
+    other[2] = 1 if data[2] != 1 else 2
+    with pytest.raises(WireError, match="payload type"):
+        cls.from_bytes(bytes(other))
+    newer = bytearray(data)
+    newer[3] = 99
+    with pytest.raises(WireError, match="version 99"):
+        cls.from_bytes(bytes(newer))
+    with pytest.raises(WireError, match="bytes"):
+        cls.from_bytes(bytes(data[:-1]))
+    with pytest.raises(WireError, match="bytes"):
+        cls.from_bytes(bytes(data) + b"\0")
+    with pytest.raises(WireError, match="header"):
+        cls.from_bytes(b"SD")
+    with pytest.raises(WireError, match="must be bytes"):
+        cls.from_bytes("text")
+
+
+def _poke_double(data: bytes, index: int, value: float) -> bytes:
+    """Replace the ``index``-th float64 after the 20-byte header (+ ``skip`` bytes) with ``value``."""
+    out = bytearray(data)
+    struct.pack_into("<d", out, index, value)
+    return bytes(out)
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
+def test_non_finite_values_are_rejected(bad):
+    s = _samples()
+    with pytest.raises(WireError, match="finite"):
+        HandSample.from_bytes(_poke_double(s["hand"].to_bytes(), 20 + 1 + 8, bad))
+    with pytest.raises(WireError, match="finite"):
+        JointCommand.from_bytes(_poke_double(s["command"].to_bytes(), 20 + 8 * 3, bad))
+    with pytest.raises(WireError, match="finite"):
+        JointState.from_bytes(_poke_double(s["state"].to_bytes(), 20 + 8 * 9, bad))
+    with pytest.raises(WireError, match="finite"):
+        SolverState.from_bytes(_poke_double(s["solver"].to_bytes(), len(s["solver"].to_bytes()) - 8, bad))
+    with pytest.raises(WireError, match="finite"):
+        JointCommand(seq=1, t_ns=1, q=[0, 0, 0, bad, 0, 0, 0])
+
+
+def test_value_ranges_and_shapes_are_checked():
+    with pytest.raises(WireError, match="gripper"):
+        JointCommand(seq=1, t_ns=1, q=Q, gripper=1.5)
+    with pytest.raises(WireError, match=r"shape \(7,\)"):
+        JointCommand(seq=1, t_ns=1, q=Q[:6])
+    with pytest.raises(WireError, match="seq"):
+        JointCommand(seq=-1, t_ns=1, q=Q)
+    with pytest.raises(WireError, match="unit quaternion"):
+        HandSample(seq=1, t_ns=1, valid=True, position=[0, 0, 0], quaternion=[0, 0, 0, 0])
+    with pytest.raises(WireError, match="contradicts"):
+        JointState(seq=1, t_ns=1, q=Q, dq=Q, held=True, hold_reason=HoldReason.NONE)
+    with pytest.raises(WireError, match="hold_reason 42 is unknown"):
+        JointState(seq=1, t_ns=1, q=Q, dq=Q, held=True, hold_reason=42)
+    hand = bytearray(_samples()["hand"].to_bytes())
+    hand[20] = 7
+    with pytest.raises(WireError, match="valid flag"):
+        HandSample.from_bytes(bytes(hand))
+
+
+def test_quaternion_is_renormalised_and_arrays_are_read_only():
+    h = HandSample(seq=1, t_ns=1, valid=True, position=[0, 0, 0], quaternion=[0, 0, 0, 1.0005])
+    assert np.linalg.norm(h.quaternion) == pytest.approx(1.0)
+    with pytest.raises(ValueError):
+        h.position[0] = 1.0
+
+
+def test_solver_state_size_limits():
+    with pytest.raises(WireError, match=f"at most {MAX_POINTS}"):
+        SolverState(seq=1, t_ns=1, particles=np.zeros((MAX_POINTS + 1, 6)))
+    big = SolverState(seq=1, t_ns=1, particles=np.zeros((MAX_POINTS, 6)), curve=np.zeros((MAX_POINTS, 6)), ideal=np.zeros((MAX_POINTS, 6)))
+    assert SolverState.from_bytes(big.to_bytes()).curve.shape == (MAX_POINTS, 6)
+    with pytest.raises(WireError, match="exceeds the maximum"):
+        SolverState.from_bytes(big.to_bytes() + b"\0" * 48)
+    data = bytearray(_samples()["solver"].to_bytes())
+    struct.pack_into("<H", data, 20 + 4 + 1, 5000)  # particle count over the limit
+    with pytest.raises(WireError, match="count 5000 exceeds"):
+        SolverState.from_bytes(bytes(data))
+    struct.pack_into("<H", data, 20 + 4 + 1, 11)  # count disagrees with the length
+    with pytest.raises(WireError, match="need exactly"):
+        SolverState.from_bytes(bytes(data))
+
+
+def test_trial_control_round_trip_and_required_fields():
+    msg = TrialControl(action="start", task="stirring", trial=2, condition="sdc", controller="sdc", parameters={"w1": 0.4})
+    assert TrialControl.from_bytes(msg.to_bytes()) == msg
+    assert TrialControl.from_bytes(TrialControl(action="gripper", gripper=1.0).to_bytes()).gripper == 1.0
+    with pytest.raises(WireError, match="needs task, trial"):
+        TrialControl.from_bytes(b'{"action": "start"}')
+    with pytest.raises(WireError, match="needs controller"):
+        TrialControl.from_bytes(b'{"action": "set_controller"}')
+
+
+@pytest.mark.parametrize(
+    "payload, needle",
+    [
+        (b'{"action": "fly"}', "'start', 'stop'"),
+        (b'{"action": "gripper", "gripper": 2}', "gripper"),
+        (b'{"action": "gripper", "gripper": NaN}', "finite"),
+        (b'{"action": "stop", "parameters": {"w1": Infinity}}', "finite"),
+        (b'{"action": "stop", "colour": "red"}', "colour"),
+        (b'{"action": "stop", "v": 2}', "v"),
+        (b'{"action": "start", "task": "a/b", "trial": 1}', "task"),
+        (b"not json", "Invalid JSON"),
+        (b"\xff\xfe", "Invalid"),
+        (b"[1, 2]", "TrialControl"),
+    ],
+)
+def test_trial_control_rejections_name_the_problem(payload, needle):
+    with pytest.raises(WireError, match="TrialControl") as info:
+        TrialControl.from_bytes(payload)
+    assert needle in str(info.value)
+
+
+def test_json_size_limit_on_decode_and_encode():
+    huge = json.dumps({"kind": "x", "message": "", "detail": {"pad": "a" * MAX_JSON_BYTES}}).encode()
+    with pytest.raises(WireError, match="exceeds the maximum"):
+        Event.from_bytes(huge)
+    with pytest.raises(WireError, match="at most"):
+        Event(kind="x", detail={"pad": "a" * MAX_JSON_BYTES}).to_bytes()
+
+
+def test_event_round_trip_and_kind_format():
+    ev = Event(kind="hubo.hold", source="hubo/arm", level="warning", message="held", detail={"reason": "WATCHDOG", "age_s": 0.12})
+    assert Event.from_bytes(ev.to_bytes()) == ev
+    with pytest.raises(WireError, match="kind"):
+        Event.from_bytes(b'{"kind": "Bad Kind"}')
+    with pytest.raises(WireError, match="level"):
+        Event.from_bytes(b'{"kind": "x", "level": "panic"}')
+
+
+def test_header_layout_is_documented():
+    assert codec.HEADER.size == 20
+    data = _samples()["command"].to_bytes()
+    assert data[:2] == b"SD" and data[2] == codec.PayloadType.JOINT_COMMAND and data[3] == 1
