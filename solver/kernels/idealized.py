@@ -74,22 +74,27 @@ def nearest_row_on_idealized(kind, verts, cum, points, row, out):
     """Nearest idealized-curve point to ``points[row]`` (no view of the row is made: hot loop).
 
     A polyline passes its vertices and arc lengths; a circle passes ``verts`` = [center, e1, e2] and
-    ``cum[0]`` = its radius. Returns the curve parameter (arc length, or angle for a circle).
+    ``cum[0]`` = its radius. Returns the arc length on a polyline (0.0 for a circle: unused there).
     """
     dim = points.shape[1]
     if kind == KIND_CIRCLE:
+        # No trigonometry in the hot loop: the nearest circle point is the in-plane offset rescaled.
         c1 = 0.0
         c2 = 0.0
         for j in range(dim):
             d = points[row, j] - verts[0, j]
             c1 += d * verts[1, j]
             c2 += d * verts[2, j]
-        angle = np.arctan2(c2, c1) if c1 * c1 + c2 * c2 > 1e-30 else 0.0
-        ca = np.cos(angle) * cum[0]
-        sa = np.sin(angle) * cum[0]
+        norm = np.sqrt(c1 * c1 + c2 * c2)
+        if norm > 1e-15:
+            c1 /= norm
+            c2 /= norm
+        else:
+            c1 = 1.0
+            c2 = 0.0
         for j in range(dim):
-            out[j] = verts[0, j] + ca * verts[1, j] + sa * verts[2, j]
-        return angle
+            out[j] = verts[0, j] + cum[0] * (c1 * verts[1, j] + c2 * verts[2, j])
+        return 0.0
     best_d2 = np.inf
     best_k = 0
     best_t = 0.0

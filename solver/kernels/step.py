@@ -11,6 +11,7 @@ import numpy as np
 from numba import njit
 
 from solver.kernels.flow import sweep
+from solver.kernels.idealized import KIND_CIRCLE, KIND_POLYLINE
 from solver.kernels.spline import eval_piece, fit_spline, limit_travel, project_on_spline
 
 INVALID_INPUT = -1.0
@@ -95,8 +96,15 @@ def sdc_step(buf, ibuf, u_raw):
     Returns the new projection parameter, or ``INVALID_INPUT`` (nothing changed) for a NaN or inf in
     ``u_raw``.
     """
+    # Literal True/False here lets numba compile one specialised body per curve kind (about 2x faster).
+    if ibuf[_CLOSED] != 0:
+        return _advance(buf, ibuf, u_raw, True)
+    return _advance(buf, ibuf, u_raw, False)
+
+
+@njit(cache=True)
+def _advance(buf, ibuf, u_raw, closed):
     n = ibuf[_N]
-    closed = ibuf[_CLOSED] != 0
     o = ibuf[_OFF : _OFF + 12]
     mu = buf[o[0] : o[0] + 6 * n].reshape((n, 6))
     sigma = buf[o[1] : o[1] + 6 * n].reshape((n, 6))
@@ -122,9 +130,12 @@ def sdc_step(buf, ibuf, u_raw):
     weights = params[0:4]
     a = params[4]
     v_max = params[5]
-    kind = ibuf[_KIND]
-    sweep(mu, sigma, us, weights, a, v_max, closed, False, kind, verts, cum, d2, order, phi, g3, v)
-    sweep(mu, sigma, us, weights, a, v_max, closed, True, kind, verts, cum, d2, order, phi, g3, v)
+    if ibuf[_KIND] == KIND_CIRCLE:
+        sweep(mu, sigma, us, weights, a, v_max, closed, False, KIND_CIRCLE, verts, cum, d2, order, phi, g3, v)
+        sweep(mu, sigma, us, weights, a, v_max, closed, True, KIND_CIRCLE, verts, cum, d2, order, phi, g3, v)
+    else:
+        sweep(mu, sigma, us, weights, a, v_max, closed, False, KIND_POLYLINE, verts, cum, d2, order, phi, g3, v)
+        sweep(mu, sigma, us, weights, a, v_max, closed, True, KIND_POLYLINE, verts, cum, d2, order, phi, g3, v)
     fit_spline(mu, closed, knots, second)
     first = ibuf[_ONCE] == 0
     # A closed curve's first projection searches all of it; an open curve starts at its start (the

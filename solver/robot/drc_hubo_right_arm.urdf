@@ -65,7 +65,7 @@
       <material name="visor"/>
     </visual>
     <visual name="left_shoulder">
-      <origin xyz="0.001 0.16 0.2061" rpy="1.5708 0 0"/>
+      <origin xyz="0.001 0.16 0.2061" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.07"/></geometry>
       <material name="joint"/>
     </visual>
@@ -92,7 +92,7 @@
       <inertia ixx="0.000687206" ixy="0" ixz="0" iyy="0.000519412" iyz="0" izz="0.000687206"/>
     </inertial>
     <visual name="shoulder_housing">
-      <origin xyz="0.016 -0.05 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.016 -0.05 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.1"/></geometry>
       <material name="joint"/>
     </visual>
@@ -111,7 +111,7 @@
       <inertia ixx="0.000437171" ixy="0" ixz="0" iyy="0.000437171" iyz="0" izz="0.000483975"/>
     </inertial>
     <visual name="shoulder_roll">
-      <origin xyz="0 0 0" rpy="0 1.5708 0"/>
+      <origin xyz="0 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.045" length="0.07"/></geometry>
       <material name="joint"/>
     </visual>
@@ -130,7 +130,7 @@
       <inertia ixx="0.0070304" ixy="0" ixz="0" iyy="0.0070304" iyz="0" izz="0.0010816"/>
     </inertial>
     <visual name="upper_arm">
-      <origin xyz="0.015 0 -0.1365" rpy="0 0.109451 0"/>
+      <origin xyz="0.015 0 -0.1365" rpy="0 0.1094509491 0"/>
       <geometry><cylinder radius="0.04" length="0.24"/></geometry>
       <material name="shell"/>
     </visual>
@@ -149,7 +149,7 @@
       <inertia ixx="0.000278608" ixy="0" ixz="0" iyy="0.000278608" iyz="0" izz="0.00027135"/>
     </inertial>
     <visual name="elbow">
-      <origin xyz="0 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
       <material name="joint"/>
     </visual>
@@ -192,7 +192,7 @@
       <inertia ixx="0.000210802" ixy="0" ixz="0" iyy="0.000210802" iyz="0" izz="0.000180688"/>
     </inertial>
     <visual name="wrist">
-      <origin xyz="0 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.035" length="0.07"/></geometry>
       <material name="joint"/>
     </visual>
@@ -219,7 +219,7 @@
   <joint name="RWR" type="revolute">
     <parent link="Body_RWP"/>
     <child link="Body_RWR"/>
-    <origin xyz="0 0 -0.0275" rpy="0 0 -1.5708"/>
+    <origin xyz="0 0 -0.0275" rpy="0 0 -1.5707963"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.14" upper="3.14" velocity="1.5" effort="100"/>
   </joint>
@@ -352,7 +352,7 @@
   <joint name="RF31" type="revolute">
     <parent link="Body_RWR"/>
     <child link="Body_RF31"/>
-    <origin xyz="-0.023 0.0105 -0.0755" rpy="0 0 -3.14159"/>
+    <origin xyz="-0.023 0.0105 -0.0755" rpy="0 0 -3.141592654"/>
     <axis xyz="0 -1 0"/>
     <limit lower="-1.5" upper="0.1" velocity="1.0" effort="10"/>
   </joint>

@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from solver.robot.qp import solve_qp_active_set
+from solver.robot.small_linalg import cholesky, cholesky_solve, mat_mul_t, mat_t_mul, mat_t_vec, mat_vec
 from solver.robot.self_collision import segment_distance
 
 # layout of the ``params`` array
@@ -223,10 +224,17 @@ def prepare_tick(q_in, lower, upper, vel, dt, last_x, last_scale, posture, W):
 def _null_projector(J, mu):
     """I - J^T (J J^T + mu I)^-1 J: the (damped) projector onto the null space of the rows of J."""
     rows = J.shape[0]
-    G = J @ J.T
+    G = mat_mul_t(J, J)
     for r in range(rows):
         G[r, r] += mu + 1e-12
-    return np.eye(J.shape[1]) - J.T @ np.linalg.solve(G, J)
+    L, ok = cholesky(G)
+    if not ok:  # cannot happen with mu > 0; be safe: no null space
+        return np.zeros((J.shape[1], J.shape[1]))
+    P = mat_t_mul(J, cholesky_solve(L, J))
+    for i in range(J.shape[1]):
+        for j in range(J.shape[1]):
+            P[i, j] = (1.0 if i == j else 0.0) - P[i, j]
+    return P
 
 
 @njit(cache=True)
@@ -250,7 +258,7 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
     e = np.empty(6)
     for k in range(3):
         e[k] = target_p[k] - p_tool[k]
-    rel = target_R @ R_tool.T
+    rel = mat_mul_t(target_R, R_tool)
     rot = np.empty(3)
     rot_err = log3(rel, rot)
     e[3] = rot[0]
@@ -259,9 +267,12 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
     info[I_POS_ERR] = np.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
     info[I_ROT_ERR] = rot_err
     # --- manipulability (Yoshikawa) of the unweighted tool Jacobian ---
-    JJt = J_tool @ J_tool.T
-    det = np.linalg.det(JJt)
-    manip = np.sqrt(det) if det > 0.0 else 0.0
+    L, pd = cholesky(mat_mul_t(J_tool, J_tool))
+    manip = 0.0
+    if pd:
+        manip = 1.0
+        for r in range(6):
+            manip *= L[r, r]  # sqrt(det(J J^T)) = prod(diag(L))
     info[I_MANIP] = manip
     # --- clearance (always measured, rows only when stepping) ---
     info[I_CLEARANCE] = np.inf
@@ -304,17 +315,17 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
     # --- the null-space step we would like (redundant DOF): posture, then clearance ---
     N = _null_projector(Jw, mu)  # symmetric
     dt = params[P_DT]
-    x_null = (N @ posture_offset) * min(1.0, params[P_POSTURE_GAIN] * dt)
+    x_null = mat_vec(N, posture_offset) * min(1.0, params[P_POSTURE_GAIN] * dt)
     comfort = params[P_MARGIN] + params[P_COMFORT]
     push = np.zeros(n)
     for i in range(2 * n, m):
         if dvals[i] >= comfort:
             continue
-        h = N @ A[i, :]  # null-space part of the clearance gradient (m/rad)
-        hh = h @ h
+        h = mat_vec(N, A[i, :])  # null-space part of the clearance gradient (m/rad)
+        hh = np.sum(h * h)
         if hh < 1e-12:
             continue
-        inward = h @ x_null
+        inward = np.sum(h * x_null)
         if inward < 0.0:  # the posture yields: drop its part that closes in on the body, fading in
             depth = min(1.0, 2.0 * (comfort - dvals[i]) / max(params[P_COMFORT], 1e-9))
             x_null -= h * (depth * inward / hh)
@@ -330,9 +341,9 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
     # --- QP cost ---
     w_vel = params[P_W_VEL]
     w_acc = params[P_W_ACC]
-    H = Jw.T @ Jw
-    target = ew + Jw @ x_k
-    c = -(Jw.T @ target) - mu * x_k - w_vel * x_null - w_acc * x_prev_tick
+    H = mat_t_mul(Jw, Jw)
+    target = ew + mat_vec(Jw, x_k)
+    c = -mat_t_vec(Jw, target) - mu * x_k - w_vel * x_null - w_acc * x_prev_tick
     diag = mu + w_vel + w_acc
     for s in range(n):
         H[s, s] += diag

@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from solver.robot.small_linalg import lu_solve
+
 
 @njit(cache=True)
 def solve_qp_active_set(H, c, A, b, m, x, active, max_iter):
@@ -49,7 +51,9 @@ def solve_qp_active_set(H, c, A, b, m, x, active, max_iter):
                 for s in range(n):
                     kkt[s, n + j] = -A[row, s]
                     kkt[n + j, s] = A[row, s]
-            sol = np.linalg.solve(kkt, rhs)
+            sol, ok = lu_solve(kkt, rhs)
+            if not ok:  # a dependent working set (numerically): stop at the feasible x
+                return -(it + 1)
             pnorm = 0.0
             xnorm = 0.0
             for s in range(n):
