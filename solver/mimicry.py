@@ -32,7 +32,7 @@ QUATERNION_NORM_TOLERANCE = 1e-3
 class MimicryCalibration(BaseModel):
     """Calibration of the mocap-to-robot mapping as it sits in a rig configuration."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     rotation_mocap_to_robot_xyzw: tuple[float, float, float, float] = Field(
         (0.0, 0.0, 0.0, 1.0),

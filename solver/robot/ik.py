@@ -36,7 +36,7 @@ ROTATION_TOLERANCE = 1e-6
 class IkConfig(BaseModel):
     """Weights and tolerances of the IK (frozen; every field has a unit)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     rotation_weight_m_per_rad: float = Field(
         0.2, gt=0, description="Length (m) that one radian of orientation error counts as, against position error (m)."
