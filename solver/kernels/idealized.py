@@ -17,33 +17,7 @@ def nearest_on_polyline(verts, cum, x, out):
 
     ``cum`` (m,) is the arc length at each vertex. Ties go to the earlier segment.
     """
-    best_d2 = np.inf
-    best_s = 0.0
-    best_k = 0
-    best_t = 0.0
-    dim = verts.shape[1]
-    for k in range(verts.shape[0] - 1):
-        seg2 = 0.0
-        dot = 0.0
-        for j in range(dim):
-            dj = verts[k + 1, j] - verts[k, j]
-            seg2 += dj * dj
-            dot += (x[j] - verts[k, j]) * dj
-        t = 0.0
-        if seg2 > 0.0:
-            t = min(1.0, max(0.0, dot / seg2))
-        d2 = 0.0
-        for j in range(dim):
-            pj = verts[k, j] + t * (verts[k + 1, j] - verts[k, j])
-            d2 += (x[j] - pj) * (x[j] - pj)
-        if d2 < best_d2:
-            best_d2 = d2
-            best_k = k
-            best_t = t
-            best_s = cum[k] + t * (cum[k + 1] - cum[k])
-    for j in range(dim):
-        out[j] = verts[best_k, j] + best_t * (verts[best_k + 1, j] - verts[best_k, j])
-    return best_s
+    return nearest_row_on_idealized(KIND_POLYLINE, verts, cum, x.reshape((1, x.shape[0])), 0, out)
 
 
 @njit(cache=True, fastmath=_FAST)
