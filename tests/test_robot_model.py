@@ -127,6 +127,8 @@ def test_limits_names_and_safe_velocity(model):
     assert np.all(model.velocity_limit > 0.5) and np.all(model.velocity_limit <= 2.0)
     assert model.tool_frame == "tool"
     assert load_arm_model() is model  # cached
+    assert model.limit_margin(model.start_q) == pytest.approx(0.262)  # RSR at 0, upper limit 0.262
+    assert model.limit_margin([0, 0, 0, 0.3, 0, 0, 0]) == pytest.approx(-0.1)
 
 
 def test_urdf_cites_its_source_and_uses_primitives(model):

@@ -21,7 +21,9 @@ def register(subparsers) -> argparse.ArgumentParser:
         "position (rad) and velocity (rad/s) limits, the tool frame and the start configuration.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    info.add_argument("--json", action="store_true", help="print one JSON object (keys urdf, joints, tool_frame, ...)")
+    info.add_argument(
+        "--json", action="store_true", help="print one JSON object (keys urdf, joints, tool_frame, start_q_rad, self_collision, ...)"
+    )
     info.set_defaults(func=_info)
     parser.set_defaults(func=lambda args: _usage(parser))
     return parser
@@ -33,9 +35,17 @@ def _usage(parser: argparse.ArgumentParser) -> int:
 
 
 def _info(args) -> int:
-    from solver.robot import load_arm_model
+    from solver.robot import OBSTACLES, load_arm_model
+    from solver.robot.self_collision import FOREARM_RADIUS_M, HAND_RADIUS_M
 
     summary = load_arm_model().describe()
+    summary["self_collision"] = {
+        "obstacles": [{"name": c.name, "a_m": list(c.a), "b_m": list(c.b), "radius_m": c.radius} for c in OBSTACLES],
+        "arm_capsules": [
+            {"name": "forearm", "from": "REP", "to": "RWP", "radius_m": FOREARM_RADIUS_M},
+            {"name": "hand", "from": "RWP", "to": "tool", "radius_m": HAND_RADIUS_M},
+        ],
+    }
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -50,4 +60,6 @@ def _info(args) -> int:
     tool = ", ".join(f"{x:.3f}" for x in summary["start_tool_position_m"])
     print(f"start_q (rad): [{start}] -> tool at ({tool}) m")
     print(f"finger joints (not used by the IK): {', '.join(summary['finger_joints'])}")
+    capsules = ", ".join(f"{c['name']} r={c['radius_m']:.2f} m" for c in summary["self_collision"]["obstacles"])
+    print(f"self-collision: forearm and hand capsules kept clear of {capsules}")
     return 0

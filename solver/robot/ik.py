@@ -3,9 +3,10 @@
 Each call to :meth:`IkSolver.solve` is one control tick. Starting from ``q_previous`` (warm start)
 it runs up to ``max_iterations`` Gauss-Newton steps, each a small bounded QP (see
 ``solver.robot.ik_kernel`` for the cost: weighted pose error, Levenberg-Marquardt and
-singularity damping, joint velocity and acceleration penalties in the spirit of Relaxed-IK,
-a null-space posture term, and linearised clearance constraints against the torso, head and
-left arm). The bounds are hard: every command lies inside the joint limits, and no joint moves
+singularity damping, joint velocity and acceleration penalties in the spirit of Relaxed-IK, a
+slow wanted motion of the redundant DOF in the task's null space (toward a rest posture, and
+away from the body inside a comfort zone), and linearised clearance constraints of the forearm
+and hand against the torso, head and left arm). The bounds are hard: every command lies inside the joint limits, and no joint moves
 more than ``velocity_limit * dt`` in one tick. A goal out of reach ends in the closest pose the
 arm can take, with ``reachable=False``; nothing returns NaN.
 
@@ -42,7 +43,7 @@ class IkConfig(BaseModel):
         0.2, gt=0, description="Length (m) that one radian of orientation error counts as, against position error (m)."
     )
     velocity_weight: float = Field(
-        1e-4, ge=0, description="Penalty (m^2/rad^2) on the tick's joint step: stay near the previous solution."
+        1e-4, ge=0, description="Penalty (m^2/rad^2) on the tick's joint step (beyond the null-space wish): stay near the previous solution."
     )
     acceleration_weight: float = Field(
         1e-4, ge=0, description="Penalty (m^2/rad^2) on the change of the joint step from the last tick."
@@ -215,7 +216,7 @@ class IkSolver:
         q_in = _array("q_previous", q_previous, (7,))
         if type(dt) is not float or not (0.0 < dt <= 1.0):
             dt = number_in("dt", dt, 0.0, 1.0, low_open=True)
-        code = K.check_inputs(target_p, target_R, q_in, self._lower, self._upper, Q_PREVIOUS_TOLERANCE_RAD)
+        code = K.check_inputs(target_p, target_R, q_in, self._lower, self._upper, Q_PREVIOUS_TOLERANCE_RAD, ROTATION_TOLERANCE)
         if code:
             self._raise_input_error(code, target_p, target_R, q_in)
         W = self._W

@@ -176,10 +176,11 @@ W_ROWS = 9
 
 
 @njit(cache=True)
-def check_inputs(target_p, target_R, q_prev, lower, upper, tol):
+def check_inputs(target_p, target_R, q_prev, lower, upper, tol, rot_tol):
     """0 when the tick's inputs are usable; else a code for the Python side's error message.
 
-    1: target_position not finite, 2: target_rotation not finite, 3: not a rotation,
+    1: target_position not finite, 2: target_rotation not finite, 3: not a rotation (max|R^T R - I|
+    above ``rot_tol`` or det <= 0),
     4: q_previous not finite, 100 + j: q_previous[j] beyond its limits by more than ``tol``.
     """
     for k in range(3):
@@ -190,7 +191,7 @@ def check_inputs(target_p, target_R, q_prev, lower, upper, tol):
             if not np.isfinite(target_R[i, j]):
                 return 2
     defect, det = rotation_defect(target_R)
-    if defect > 1e-6 or det <= 0.0:
+    if defect > rot_tol or det <= 0.0:
         return 3
     for j in range(7):
         if not np.isfinite(q_prev[j]):

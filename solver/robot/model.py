@@ -107,6 +107,11 @@ class ArmModel:
         jac = self.jacobian(q)
         return float(np.sqrt(max(np.linalg.det(jac @ jac.T), 0.0)))
 
+    def limit_margin(self, q) -> float:
+        """Smallest distance (rad) of any joint of ``q`` to one of its position limits (negative outside)."""
+        qq = self.check_q(q)
+        return float(np.min(np.minimum(qq - self.lower, self.upper - qq)))
+
     def within_limits(self, q, tol: float = 0.0) -> bool:
         """True when every joint of ``q`` lies in [lower - tol, upper + tol]."""
         qq = self.check_q(q)
