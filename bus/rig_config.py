@@ -211,3 +211,18 @@ def _describe(err) -> str:
         known = ", ".join(f for f in model.model_fields if f != "source") if isinstance(model, type) and issubclass(model, pydantic.BaseModel) else "?"
         return f"{loc}: unknown field; known: {known}"
     return f"{loc}: {err['msg']} (got {err.get('input')!r})"
+
+
+def with_overrides(rig: RigConfig, **sections: dict) -> RigConfig:
+    """``rig`` with some fields replaced and everything validated again, e.g.
+    ``with_overrides(rig, hubo={"backend": "sim"}, zenoh={"port": 7500})``; None values are ignored."""
+    data = rig.model_dump()
+    for section, values in sections.items():
+        if section not in data:
+            known = ", ".join(f for f in RigConfig.model_fields if f != "source")
+            raise RigConfigError(f"unknown rig config section {section!r}; known: {known}")
+        if isinstance(data[section], dict):
+            data[section].update({k: v for k, v in values.items() if v is not None})
+        elif values is not None:
+            data[section] = values
+    return rig_config_from_dict(data, source=rig.source)

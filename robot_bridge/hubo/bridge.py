@@ -1,0 +1,209 @@
+"""The Hubo bridge: robot/command in, safety, device, robot/state out; liveliness ``alive/hubo/<name>``.
+
+    bridge = HuboBridge(transport, keys, SimHubo(limits, start_q), limits, name="arm")
+    bridge.run(stop_event)   # until stop_event is set; or start() / close() for a background thread
+
+Per tick (``state_rate_hz``, 100 Hz by default): the safety filter's target goes to the device, the
+measured state is published as :class:`bus.wire.JointState` (with held / clipped / hold reason).
+Commands are decoded on arrival; a payload that fails to decode is rejected with a logged reason, a
+``payload.rejected`` event, and a hold until the next valid command. Hold and resume transitions are
+published as ``hubo.hold`` / ``hubo.resume`` events with the reason. ``trial/control`` ``estop``
+latches a hold until ``reset``. A device failure holds, reports ``hubo.device_error`` and reconnects.
+Nothing received on the bus can raise out of the bridge.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+from bus import EventKind, HoldReason, JointCommand, JointState, RigKeys, TrialControl, WireError, now_ns
+from bus.reporter import EventReporter
+from bus.transport import Transport
+from robot_bridge.hubo.backends.backend import HuboBackend
+from robot_bridge.hubo.errors import DeviceError, HuboError
+from robot_bridge.hubo.limits import JointLimits
+from robot_bridge.hubo.safety import SafetyFilter
+
+log = logging.getLogger("robot_bridge.hubo")
+
+RECONNECT_PERIOD_S = 1.0
+"""Wait between two device reconnection attempts (s)."""
+
+
+class HuboBridge:
+    """Runs one Hubo device on the bus (see the module docstring)."""
+
+    def __init__(
+        self,
+        transport: Transport,
+        keys: RigKeys,
+        backend: HuboBackend,
+        limits: JointLimits,
+        *,
+        name: str = "arm",
+        state_rate_hz: float = 100.0,
+        watchdog_timeout_s: float = 0.1,
+    ) -> None:
+        if not 1.0 <= state_rate_hz <= 2000.0:
+            raise HuboError(f"state_rate_hz must be in [1, 2000] Hz; got {state_rate_hz!r}")
+        self.transport = transport
+        self.keys = keys
+        self.backend = backend
+        self.limits = limits
+        self.name = name
+        self.period_s = 1.0 / state_rate_hz
+        self.watchdog_timeout_s = watchdog_timeout_s
+        self.source = f"hubo/{name}"
+        self.reporter = EventReporter(transport, keys, self.source)
+        self._lock = threading.Lock()
+        self.safety: SafetyFilter | None = None
+        self._seq = 0
+        self._last_reason = HoldReason.NO_COMMAND
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self.ticks = 0
+        """Ticks run so far."""
+        self.token = transport.declare_liveliness(keys.alive("hubo", name))
+        self._state_pub = transport.declare_publisher(keys.robot_state, **vars(keys.delivery(keys.robot_state)))
+        self._subs = [
+            transport.subscribe(keys.robot_command, self._on_command),
+            transport.subscribe(keys.trial_control, self._on_control),
+        ]
+
+    # -- bus callbacks (transport threads) ---------------------------------------------------------
+
+    def _on_command(self, key: str, payload: bytes) -> None:
+        try:
+            command = JointCommand.from_bytes(payload)
+        except WireError as exc:
+            self.reporter.rejected(key, str(exc))
+            with self._lock:
+                if self.safety is not None:
+                    self.safety.reject(str(exc))
+            return
+        with self._lock:
+            if self.safety is not None:
+                reason = self.safety.accept(command)
+            else:
+                reason = "the device is not connected yet"
+        if reason is not None:
+            self.reporter.rejected(key, reason)
+
+    def _on_control(self, key: str, payload: bytes) -> None:
+        try:
+            control = TrialControl.from_bytes(payload)
+        except WireError as exc:
+            self.reporter.rejected(key, str(exc))
+            return
+        if control.action in ("estop", "reset"):
+            with self._lock:
+                if self.safety is not None:
+                    self.safety.estop() if control.action == "estop" else self.safety.reset()
+            self.reporter.event(f"hubo.{control.action}", f"{control.action} from {control.source or 'unknown'}",
+                                level="warning" if control.action == "estop" else "info")
+
+    # -- loop ----------------------------------------------------------------------------------------
+
+    def _connect_device(self) -> bool:
+        try:
+            self.backend.connect()
+            state = self.backend.read_state()
+        except DeviceError as exc:
+            self.reporter.event(EventKind.HUBO_DEVICE_ERROR, f"{self.backend.name} device: {exc}", level="error",
+                                backend=self.backend.name)
+            return False
+        with self._lock:
+            if self.safety is None:
+                self.safety = SafetyFilter(self.limits, state.q, watchdog_timeout_s=self.watchdog_timeout_s,
+                                           max_dt_s=2 * self.period_s, initial_gripper=state.gripper)
+            else:
+                self.safety.set_position(state.q)
+        return True
+
+    def _tick(self, dt_s: float) -> None:
+        with self._lock:
+            target = self.safety.step(dt_s)
+            age = self.safety.command_age_s()
+        self.backend.send(target.q, target.gripper)
+        state = self.backend.read_state()
+        self._seq += 1
+        msg = JointState(
+            seq=self._seq, t_ns=now_ns(), q=state.q, dq=state.dq, gripper=state.gripper, held=target.held,
+            clipped=target.clipped, hold_reason=target.hold_reason, command_seq=target.command_seq,
+        )
+        self._state_pub.put(msg.to_bytes())
+        if target.hold_reason != self._last_reason:
+            self._report_transition(target.hold_reason, age)
+            self._last_reason = target.hold_reason
+
+    def _report_transition(self, reason: HoldReason, age_s: float | None) -> None:
+        if reason == HoldReason.NONE:
+            self.reporter.event(EventKind.HUBO_RESUME, "following commands", reason="NONE")
+            return
+        why = {
+            HoldReason.WATCHDOG: f"no valid command for {age_s:.3f} s (watchdog {self.watchdog_timeout_s} s)" if age_s is not None else "watchdog",
+            HoldReason.INVALID_COMMAND: f"invalid command: {self.safety.last_rejection}",
+            HoldReason.ESTOP: "e-stop (latched until reset)",
+            HoldReason.NO_COMMAND: "no command yet",
+            HoldReason.DEVICE_ERROR: "device error",
+        }[reason]
+        self.reporter.event(EventKind.HUBO_HOLD, f"holding: {why}", level="warning", reason=reason.name,
+                            command_age_s=age_s)
+
+    def run(self, stop: threading.Event | None = None) -> None:
+        """Run the loop until ``stop`` is set (or :meth:`close`)."""
+        stop = stop or self._stop
+        connected = False
+        next_tick = time.monotonic()
+        last = next_tick
+        while not stop.is_set() and not self._stop.is_set():
+            if not connected:
+                connected = self._connect_device()
+                if not connected:
+                    stop.wait(RECONNECT_PERIOD_S)
+                    continue
+                last = next_tick = time.monotonic()
+            now = time.monotonic()
+            try:
+                self._tick(now - last)
+                self.ticks += 1
+            except DeviceError as exc:
+                connected = False
+                self._last_reason = HoldReason.DEVICE_ERROR
+                self.reporter.event(EventKind.HUBO_DEVICE_ERROR, f"{self.backend.name} device failed: {exc}; reconnecting",
+                                    level="error", backend=self.backend.name)
+                continue
+            except Exception:  # noqa: BLE001 - the loop must keep the arm safe; log and go on
+                log.exception("hubo bridge tick failed")
+            last = now
+            next_tick += self.period_s
+            delay = next_tick - time.monotonic()
+            if delay < -self.period_s:  # fell behind by more than a tick: restart the schedule
+                next_tick = time.monotonic()
+            elif delay > 0:
+                stop.wait(delay)
+
+    def start(self) -> "HuboBridge":
+        """Run the loop on a background thread."""
+        self._thread = threading.Thread(target=self.run, name=f"hubo-{self.name}", daemon=True)
+        self._thread.start()
+        return self
+
+    def close(self) -> None:
+        """Stop the loop, undeclare everything, close the device (idempotent)."""
+        self._stop.set()
+        if self._thread is not None and self._thread is not threading.current_thread():
+            self._thread.join(timeout=2.0)
+        for sub in self._subs:
+            sub.close()
+        self._state_pub.close()
+        self.token.close()
+        self.backend.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

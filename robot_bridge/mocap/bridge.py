@@ -1,0 +1,121 @@
+"""The mocap bridge: a backend's hand poses on ``mocap/hand`` at a fixed rate; ``alive/mocap/<name>``.
+
+    bridge = MocapBridge(transport, keys, backend, name="hand", rate_hz=100.0)
+    bridge.run(stop_event)   # or start() / close()
+
+Every tick (1 / ``rate_hz`` s) it publishes one :class:`bus.wire.HandSample` with the next sequence
+number: the newest pose from the backend if it is at most ``stale_timeout_s`` old (``t_ns`` stays the
+backend's, so a repeated pose is recognisable), otherwise an invalid sample (occluded, missing, not
+connected yet). Losing and finding the body are reported as ``mocap.body_lost`` / ``mocap.body_found``
+events. The liveliness token is declared before the backend connects and stays up while it retries.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import threading
+import time
+
+from bus import EventKind, HandSample, RigKeys, now_ns
+from bus.reporter import EventReporter
+from bus.transport import Transport
+from robot_bridge.mocap.backends.backend import MocapBackend
+from robot_bridge.mocap.errors import MocapError
+
+log = logging.getLogger("robot_bridge.mocap")
+
+
+class MocapBridge:
+    """Publishes a backend's samples on the bus (see the module docstring)."""
+
+    def __init__(
+        self,
+        transport: Transport,
+        keys: RigKeys,
+        backend: MocapBackend,
+        *,
+        name: str = "hand",
+        rate_hz: float = 100.0,
+        stale_timeout_s: float = 0.1,
+        reporter: EventReporter | None = None,
+    ) -> None:
+        if not 0 < rate_hz <= 10000:
+            raise MocapError(f"rate_hz must be in (0, 10000] Hz; got {rate_hz!r}")
+        if not stale_timeout_s > 0:
+            raise MocapError(f"stale_timeout_s must be > 0 s; got {stale_timeout_s!r}")
+        self.transport = transport
+        self.keys = keys
+        self.backend = backend
+        self.name = name
+        self.period_s = 1.0 / rate_hz
+        self.stale_timeout_ns = int(stale_timeout_s * 1e9)
+        self.reporter = reporter or EventReporter(transport, keys, f"mocap/{name}")
+        self.seq = 0
+        """Sequence number of the last published sample."""
+        self.valid_published = 0
+        """Valid samples published so far."""
+        self._latest: HandSample | None = None
+        self._tracking: bool | None = None
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.token = transport.declare_liveliness(keys.alive("mocap", name))
+        self._pub = transport.declare_publisher(keys.mocap_hand, **vars(keys.delivery(keys.mocap_hand)))
+
+    def _tick(self) -> None:
+        fresh = self.backend.read()
+        if fresh is not None:
+            self._latest = fresh
+        now = now_ns()
+        latest = self._latest
+        if latest is not None and latest.valid and now - latest.t_ns <= self.stale_timeout_ns:
+            sample = dataclasses.replace(latest, seq=self.seq + 1)
+        else:
+            sample = HandSample.missing(seq=self.seq + 1, t_ns=latest.t_ns if latest is not None and not latest.valid else now)
+        self._pub.put(sample.to_bytes())
+        self.seq += 1
+        self.valid_published += sample.valid
+        if sample.valid != self._tracking:
+            if self._tracking is not None or sample.valid:
+                kind = EventKind.TRACKER_FOUND_BODY if sample.valid else EventKind.TRACKER_LOST_BODY
+                self.reporter.event(kind, f"hand {'tracked' if sample.valid else 'lost (occluded, missing or stale)'}",
+                                    level="info" if sample.valid else "warning", seq=sample.seq)
+            self._tracking = sample.valid
+
+    def run(self, stop: threading.Event | None = None) -> None:
+        """Connect the backend and publish until ``stop`` is set (or :meth:`close`)."""
+        stop = stop or self._stop
+        self.backend.connect()
+        next_tick = time.monotonic()
+        while not stop.is_set() and not self._stop.is_set():
+            try:
+                self._tick()
+            except Exception:  # noqa: BLE001 - keep publishing; a backend hiccup must not end the bridge
+                log.exception("mocap bridge tick failed")
+            next_tick += self.period_s
+            delay = next_tick - time.monotonic()
+            if delay < -self.period_s:
+                next_tick = time.monotonic()
+            elif delay > 0:
+                stop.wait(delay)
+
+    def start(self) -> "MocapBridge":
+        """Run on a background thread."""
+        self._thread = threading.Thread(target=self.run, name=f"mocap-{self.name}", daemon=True)
+        self._thread.start()
+        return self
+
+    def close(self) -> None:
+        """Stop, close the backend, undeclare everything (idempotent)."""
+        self._stop.set()
+        if self._thread is not None and self._thread is not threading.current_thread():
+            self._thread.join(timeout=2.0)
+        self.backend.close()
+        self._pub.close()
+        self.token.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
