@@ -65,24 +65,44 @@
       <material name="visor"/>
     </visual>
     <visual name="left_shoulder">
-      <origin xyz="0.001 0.16 0.2061" rpy="1.570796327 0 0"/>
+      <origin xyz="0.017 0.18 0.2061" rpy="1.570796327 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.1"/></geometry>
+      <material name="joint"/>
+    </visual>
+    <visual name="left_shoulder_roll">
+      <origin xyz="0.034 0.2295 0.2061" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.045" length="0.07"/></geometry>
       <material name="joint"/>
     </visual>
     <visual name="left_upper_arm">
-      <origin xyz="0.01 0.23 0.05" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.04" length="0.25"/></geometry>
+      <origin xyz="0.016 0.2295 0.0426" rpy="0 -0.1094509491 0"/>
+      <geometry><cylinder radius="0.04" length="0.24"/></geometry>
       <material name="shell"/>
     </visual>
     <visual name="left_elbow">
-      <origin xyz="0.015 0.23 -0.09" rpy="0 0 0"/>
-      <geometry><sphere radius="0.045"/></geometry>
+      <origin xyz="0.031 0.2295 -0.0939" rpy="1.570796327 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.08"/></geometry>
       <material name="joint"/>
     </visual>
-    <visual name="left_forearm">
-      <origin xyz="0 0.23 -0.24" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.04" length="0.25"/></geometry>
+    <visual name="left_elbow_link">
+      <origin xyz="0.016 0.2295 -0.1239" rpy="0 0 0"/>
+      <geometry><box size="0.06 0.06 0.06"/></geometry>
       <material name="shell"/>
+    </visual>
+    <visual name="left_forearm">
+      <origin xyz="0.001 0.2295 -0.2769" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.24"/></geometry>
+      <material name="shell"/>
+    </visual>
+    <visual name="left_wrist">
+      <origin xyz="0.001 0.2295 -0.4077" rpy="1.570796327 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.07"/></geometry>
+      <material name="joint"/>
+    </visual>
+    <visual name="left_hand">
+      <origin xyz="0.001 0.2295 -0.4802" rpy="0 0 0"/>
+      <geometry><box size="0.075 0.075 0.06"/></geometry>
+      <material name="accent"/>
     </visual>
   </link>
   <link name="Body_RSP">
@@ -130,7 +150,7 @@
       <inertia ixx="0.0070304" ixy="0" ixz="0" iyy="0.0070304" iyz="0" izz="0.0010816"/>
     </inertial>
     <visual name="upper_arm">
-      <origin xyz="0.015 0 -0.1365" rpy="0 0.1094509491 0"/>
+      <origin xyz="0.015 0 -0.1365" rpy="0 -0.1094509491 0"/>
       <geometry><cylinder radius="0.04" length="0.24"/></geometry>
       <material name="shell"/>
     </visual>

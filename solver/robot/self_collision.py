@@ -33,7 +33,7 @@ class Capsule:
 OBSTACLES: tuple[Capsule, ...] = (
     Capsule("torso", (-0.005, 0.0, -0.20), (-0.005, 0.0, 0.17), 0.14),
     Capsule("head", (0.0, 0.0, 0.37), (0.0, 0.0, 0.37), 0.12),
-    Capsule("left_arm", (0.01, 0.23, 0.21), (0.0, 0.23, -0.37), 0.05),
+    Capsule("left_arm", (0.02, 0.2295, 0.20), (0.001, 0.2295, -0.48), 0.06),
 )
 """Fixed capsules of the robot's own body in the torso frame (enclosing the URDF visuals)."""
 
