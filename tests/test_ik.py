@@ -294,3 +294,64 @@ def test_study_circle_is_reachable_everywhere(model, ik, R_start):
         goal = centre + 0.08 * np.array([np.cos(angle), np.sin(angle), 0.0])
         q, res = _approach(ik, model, goal, R_start, q=q, seconds=1.0)
         assert res.reachable and res.position_error_m <= 1e-3 and res.rotation_error_rad <= 0.01
+
+
+# -- the kernels underneath -------------------------------------------------------------------------
+
+
+def test_log3_matches_scipy_near_zero_and_near_pi():
+    from solver.robot.ik_kernel import log3
+
+    rng = np.random.default_rng(9)
+    out = np.empty(3)
+    for angle in [0.0, 1e-9, 1e-4, 0.5, 2.0, np.pi - 1e-2, np.pi - 1e-5, np.pi]:
+        for _ in range(20):
+            axis = rng.normal(size=3)
+            rv = axis / np.linalg.norm(axis) * angle
+            R = Rotation.from_rotvec(rv).as_matrix()
+            got = log3(R, out)
+            assert got == pytest.approx(angle, abs=1e-7)
+            # same rotation back (at pi, r and -r are the same rotation)
+            np.testing.assert_allclose(Rotation.from_rotvec(out).as_matrix(), R, atol=1e-7)
+
+
+def test_active_set_qp_matches_scipy_on_box_and_general_constraints():
+    from scipy.optimize import lsq_linear, minimize
+
+    from solver.robot.qp import solve_qp_active_set
+
+    rng = np.random.default_rng(4)
+    for trial in range(40):
+        n = 7
+        M = rng.normal(size=(n, n))
+        H = M @ M.T + 0.05 * np.eye(n)
+        c = rng.normal(size=n) * 3
+        lo, hi = -rng.uniform(0.05, 1.0, n), rng.uniform(0.05, 1.0, n)
+        rows = [np.eye(n), -np.eye(n)]
+        b = [lo, -hi]
+        if trial % 2:  # plus two general half-spaces through a neighbourhood of 0
+            G = rng.normal(size=(2, n))
+            rows.append(G)
+            b.append(-rng.uniform(0.0, 0.2, 2))
+        A = np.vstack(rows)
+        bb = np.concatenate(b)
+        x = np.zeros(n)  # feasible start
+        active = np.zeros(A.shape[0], dtype=np.bool_)
+        its = solve_qp_active_set(H, c, A, bb, A.shape[0], x, active, 100)
+        assert its > 0
+        assert np.all(A @ x >= bb - 1e-10)
+        if trial % 2 == 0:
+            L = np.linalg.cholesky(H)
+            ref = lsq_linear(L.T, -np.linalg.solve(L, c), bounds=(lo, hi), tol=1e-12).x
+        else:
+            ref = minimize(
+                lambda z: 0.5 * z @ H @ z + c @ z,
+                np.zeros(n),
+                jac=lambda z: H @ z + c,
+                constraints=[{"type": "ineq", "fun": lambda z: A @ z - bb, "jac": lambda z: A}],
+                method="SLSQP",
+                options={"ftol": 1e-14, "maxiter": 500},
+            ).x
+        f = lambda z: 0.5 * z @ H @ z + c @ z  # noqa: E731
+        assert f(x) <= f(ref) + 1e-8
+        np.testing.assert_allclose(x, ref, atol=1e-5)
