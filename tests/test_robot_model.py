@@ -200,7 +200,15 @@ def test_sdc_robot_info_json():
     for j in info["joints"]:
         assert {"name", "lower_rad", "upper_rad", "velocity_rad_s"} <= set(j)
         assert j["lower_rad"] < j["upper_rad"] and 0 < j["velocity_rad_s"] <= 2.0
-    text = subprocess.run([sys.executable, "-m", "sdc", "robot", "info"], capture_output=True, text=True, timeout=120, check=True)
-    assert "RWR" in text.stdout and "tool" in text.stdout
-    help_text = subprocess.run([sys.executable, "-m", "sdc", "robot", "--help"], capture_output=True, text=True, timeout=120)
-    assert "Example: sdc robot info" in help_text.stdout
+    assert {c["name"] for c in info["self_collision"]["obstacles"]} == {o.name for o in OBSTACLES}
+
+
+def test_sdc_robot_info_text_and_help(capsys):
+    from sdc.cli import main
+
+    assert main(["robot", "info"]) == 0
+    text = capsys.readouterr().out
+    assert "RWR" in text and "tool" in text and "1.50" in text
+    with pytest.raises(SystemExit):
+        main(["robot", "--help"])
+    assert "Example: sdc robot info" in capsys.readouterr().out
