@@ -3,17 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
-
 import numpy as np
 
 from robot_bridge.participant import Observation, ParticipantProfile, SimulatedParticipant
 from sdc.trial_metrics import TrialMetrics, TrialSummary
 from solver import EdgeBand, TaskMachine
+from solver.tool_tracker import ToolTracker
 from studies import Study, load_study
 
-# robot(command6) -> the tool's 6D pose after the robot moved; the default robot tracks perfectly.
-RobotModel = Callable[[np.ndarray], np.ndarray]
 
 
 @dataclass
@@ -38,10 +35,14 @@ def simulate_trial(
     *,
     study: Study | None = None,
     skill: float | None = None,
-    robot: RobotModel | None = None,
+    arm: bool = True,
     record: TrialRecord | None = None,
 ) -> TrialSummary:
-    """Run one trial of ``task`` in ``condition`` (trial 1..N of its schedule) with participant ``seed``."""
+    """Run one trial of ``task`` in ``condition`` (trial 1..N of its schedule) with participant ``seed``.
+
+    ``arm``: drive the DRC-Hubo+ arm model through IK every tick, so the participant sees (and the
+    edge band measures) the real tool; False = a perfect robot whose tool is the command.
+    """
     study = study or load_study()
     task_model = study.task(task)
     setting = study.trial_setting(condition, trial)
@@ -58,6 +59,11 @@ def simulate_trial(
     metrics = TrialMetrics(study.metric, dt, band)
     t_max = study.model.trial_time_limit_s
     tool = start.copy()
+    tracker = None
+    if arm:
+        tracker = ToolTracker()
+        tracker.settle(start)  # the task's pre-set initial configuration
+        lower, upper = tracker.model.lower, tracker.model.upper
     laps = 0.0
     t = 0.0
     for k in range(int(round(t_max / dt))):
@@ -65,7 +71,13 @@ def simulate_trial(
         out = participant.step(t, Observation(tool, machine.index))
         curve = machine.curve
         step = machine.update(out.hand_pose6, out.gripper_closed)
-        tool = robot(step.command) if robot else step.command
+        if tracker is not None:
+            q_prev = tracker.q
+            moved = tracker.track(step.command, dt)
+            tool = moved.tool_pose6
+            metrics.add_robot(step.command, tool, moved.q, q_prev, lower, upper, moved.ik.reachable)
+        else:
+            tool = step.command
         metrics.add(curve, step.command, tool)
         laps = max(laps, step.laps)
         if record is not None:

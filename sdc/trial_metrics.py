@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from solver import EdgeBand, Metric6D, TaskMachine
+from solver.rotations import rotation_distance
 
 
 @dataclass(frozen=True)
@@ -24,6 +25,12 @@ class TrialSummary:
     rms_jerk: float
     path_length_m: float
     laps: float
+    tracking_error_max_m: float = 0.0
+    tracking_error_mean_m: float = 0.0
+    tracking_error_max_rad: float = 0.0
+    max_joint_speed_rad_s: float = 0.0
+    min_joint_limit_margin_rad: float = float("nan")
+    ik_unreachable_ticks: int = 0
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -35,7 +42,9 @@ class TrialMetrics:
     deviation: the commanded point's 6D nearest point on the active segment's idealized curve, split
     into position distance (m) and rotation angle (rad). overshoot: how far (scaled m) the command
     passed an open segment's goal along the curve's final direction. jerk: third difference of the
-    commanded position (m/s^3), RMS. Edge hits: the tool leaving the edge band (stirring).
+    commanded position (m/s^3), RMS. Edge hits: the tool leaving the edge band (stirring). With the
+    arm in the loop: tool-vs-command tracking error (m, rad), largest joint speed (rad/s), smallest
+    margin to a joint position limit (rad), ticks whose goal the IK could not reach.
     """
 
     def __init__(self, metric: Metric6D, dt_s: float, edge_band: EdgeBand | None) -> None:
@@ -46,6 +55,11 @@ class TrialMetrics:
         self._dev_pos: list[float] = []
         self._dev_rot: list[float] = []
         self.max_overshoot = 0.0
+        self._track_pos: list[float] = []
+        self._track_rot: list[float] = []
+        self._joint_speed = 0.0
+        self._margin = float("inf")
+        self._unreachable = 0
 
     def add(self, machine_curve, command6: np.ndarray, tool6: np.ndarray) -> None:
         """Record one tick: the curve active when ``command6`` was produced, and the tool pose."""
@@ -61,6 +75,15 @@ class TrialMetrics:
                 self.max_overshoot = max(self.max_overshoot, past)
         if self.edge_band is not None:
             self.edge_band.update(tool6[:3])
+
+    def add_robot(self, command6: np.ndarray, tool6: np.ndarray, q: np.ndarray, q_prev: np.ndarray,
+                  lower: np.ndarray, upper: np.ndarray, reachable: bool) -> None:
+        """Record the arm's tick: tracking error of the tool against the command, joint speed and limit margin."""
+        self._track_pos.append(float(np.linalg.norm(tool6[:3] - command6[:3])))
+        self._track_rot.append(rotation_distance(tool6[3:], command6[3:]))
+        self._joint_speed = max(self._joint_speed, float(np.max(np.abs(q - q_prev))) / self.dt)
+        self._margin = min(self._margin, float(np.min(np.minimum(q - lower, upper - q))))
+        self._unreachable += 0 if reachable else 1
 
     def summary(self, machine: TaskMachine, elapsed_s: float, t_max_s: float, laps: float) -> TrialSummary:
         pos = np.array(self._positions) if self._positions else np.zeros((0, 3))
@@ -82,4 +105,10 @@ class TrialMetrics:
             rms_jerk=rms_jerk,
             path_length_m=path,
             laps=float(laps),
+            tracking_error_max_m=max(self._track_pos, default=0.0),
+            tracking_error_mean_m=float(np.mean(self._track_pos)) if self._track_pos else 0.0,
+            tracking_error_max_rad=max(self._track_rot, default=0.0),
+            max_joint_speed_rad_s=self._joint_speed,
+            min_joint_limit_margin_rad=self._margin if self._track_pos else float("nan"),
+            ik_unreachable_ticks=self._unreachable,
         )

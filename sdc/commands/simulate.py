@@ -20,6 +20,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=int, default=0, help="simulated participant's seed (default 0)")
     parser.add_argument("--skill", type=float, default=None, help="participant skill 0..1 (default: drawn from the seed)")
     parser.add_argument("--study", default="paper_hri2018", help="study name in studies/ or a path to a study file")
+    parser.add_argument("--no-arm", action="store_true", help="a perfect robot (tool = command) instead of the DRC-Hubo+ arm through IK")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=_run)
     return parser
@@ -29,7 +30,7 @@ def _run(args) -> int:
     from sdc.simulation import simulate_trial
 
     study = load_study(args.study)
-    summary = simulate_trial(args.task, args.condition, args.trial, args.seed, study=study, skill=args.skill)
+    summary = simulate_trial(args.task, args.condition, args.trial, args.seed, study=study, skill=args.skill, arm=not args.no_arm)
     setting = study.trial_setting(args.condition, args.trial)
     if args.json:
         print(json.dumps(summary.as_dict()))
@@ -44,4 +45,8 @@ def _run(args) -> int:
     print(f"  mean deviation      {d['mean_deviation_m'] * 100:8.2f} cm, {d['mean_rotation_deviation_rad']:.3f} rad")
     print(f"  RMS jerk            {d['rms_jerk']:8.1f} m/s^3")
     print(f"  path length         {d['path_length_m']:8.3f} m")
+    if not args.no_arm:
+        print(f"  tracking error      {d['tracking_error_max_m'] * 1000:8.2f} mm max, {d['tracking_error_mean_m'] * 1000:.2f} mm mean, {d['tracking_error_max_rad']:.4f} rad max")
+        print(f"  joint speed         {d['max_joint_speed_rad_s']:8.3f} rad/s max; joint-limit margin {d['min_joint_limit_margin_rad']:.3f} rad min")
+        print(f"  IK unreachable      {d['ik_unreachable_ticks']} ticks")
     return 0
