@@ -1,0 +1,129 @@
+"""The simulated arm and the real-controller adapter (against an in-test sdc-hubo/1 server)."""
+
+from __future__ import annotations
+
+import json
+import socket
+import socketserver
+import threading
+
+import numpy as np
+import pytest
+
+from robot_bridge.hubo import DeviceError, JointLimits, RealHubo, SimHubo
+
+LIMITS = JointLimits(lower=-np.ones(7), upper=np.ones(7), velocity=np.full(7, 1.5))
+
+
+class Clock:
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def test_sim_first_order_lag_and_speed_limit():
+    clock = Clock()
+    with SimHubo(LIMITS, np.zeros(7), time_constant_s=0.05, clock=clock) as arm:
+        arm.send(np.full(7, 0.01), 1.0)
+        clock.t = 0.05  # one time constant: 63 % of a small step
+        s = arm.read_state()
+        assert np.allclose(s.q, 0.01 * (1 - np.exp(-1)))
+        arm.send(np.full(7, 0.9), 1.0)
+        clock.t += 0.01
+        before = s.q
+        s = arm.read_state()
+        assert np.allclose(s.q - before, 1.5 * 0.01)  # the speed limit binds on a large step
+        assert np.allclose(s.dq, 1.5)
+        assert 0 < s.gripper <= 1
+        for _ in range(300):
+            clock.t += 0.01
+            s = arm.read_state()
+        assert np.allclose(s.q, 0.9, atol=1e-6) and s.gripper == 1.0
+
+
+def test_sim_needs_connect():
+    arm = SimHubo(LIMITS, np.zeros(7))
+    with pytest.raises(DeviceError, match="connect"):
+        arm.read_state()
+
+
+class FakeHuboServer(socketserver.ThreadingTCPServer):
+    """A minimal sdc-hubo/1 server: applies commands instantly, records them."""
+
+    allow_reuse_address = True
+    daemon_threads = True
+
+    def __init__(self, *, hello_ok=True, reply_garbage=False, silent=False) -> None:
+        self.commands: list[dict] = []
+        self.hello_ok, self.reply_garbage, self.silent = hello_ok, reply_garbage, silent
+        self.q = [0.0] * 7
+        super().__init__(("127.0.0.1", 0), _Handler)
+        threading.Thread(target=self.serve_forever, daemon=True).start()
+
+    @property
+    def port(self) -> int:
+        return self.server_address[1]
+
+
+class _Handler(socketserver.StreamRequestHandler):
+    def handle(self) -> None:
+        srv: FakeHuboServer = self.server  # type: ignore[assignment]
+        for line in self.rfile:
+            msg = json.loads(line)
+            if msg["op"] == "hello":
+                ok = srv.hello_ok and msg["protocol"] == "sdc-hubo" and len(msg["joints"]) == 7
+                reply = {"op": "hello", "ok": ok, "version": 1, **({} if ok else {"error": "joints not driven"})}
+            elif srv.silent:
+                continue
+            elif srv.reply_garbage:
+                self.wfile.write(b"garbage\n")
+                continue
+            elif msg["op"] == "command":
+                srv.commands.append(msg)
+                srv.q = msg["q"]
+                reply = {"op": "state", "t_ns": 1, "q": srv.q, "dq": [0.0] * 7, "gripper": msg["gripper"]}
+            elif msg["op"] == "read":
+                reply = {"op": "state", "t_ns": 1, "q": srv.q, "dq": [0.0] * 7, "gripper": 0.0}
+            else:
+                reply = {"op": "error", "error": f"unknown op {msg['op']}"}
+            self.wfile.write(json.dumps(reply).encode() + b"\n")
+
+
+@pytest.fixture
+def server():
+    srv = FakeHuboServer()
+    yield srv
+    srv.shutdown()
+    srv.server_close()
+
+
+def test_real_adapter_round_trip(server):
+    with RealHubo("127.0.0.1", server.port, joint_names=LIMITS.names, timeout_s=0.5) as arm:
+        assert np.allclose(arm.read_state().q, 0)
+        arm.send(np.full(7, 0.25), 0.5)
+        state = arm.read_state()
+        assert np.allclose(state.q, 0.25) and state.gripper == 0.5
+        arm.send(np.full(7, 0.3), 0.0)
+    assert [c["seq"] for c in server.commands] == [1, 2]
+    assert server.commands[0]["q"] == [0.25] * 7
+
+
+def test_real_adapter_errors_are_device_errors():
+    with socket.socket() as s:  # a port with nothing listening
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(DeviceError, match="cannot reach"):
+        RealHubo("127.0.0.1", port, joint_names=LIMITS.names).connect()
+    for kwargs, needle in (({"hello_ok": False}, "refused"), ({"reply_garbage": True}, "not JSON"), ({"silent": True}, "did not answer")):
+        srv = FakeHuboServer(**kwargs)
+        try:
+            arm = RealHubo("127.0.0.1", srv.port, joint_names=LIMITS.names, timeout_s=0.1)
+            with pytest.raises(DeviceError, match=needle):
+                arm.connect()
+                arm.send(np.zeros(7), 0.0)
+            arm.close()
+        finally:
+            srv.shutdown()
+            srv.server_close()

@@ -1,0 +1,146 @@
+"""Mocap backends (replay, gizmo, libmotioncapture mock) and the bridge on the in-memory bus."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from bridge_helpers import Recorder, wait_until
+
+from bus import Event, HandSample, MemoryHub, MemoryTransport, RigKeys, now_ns, rig_config_from_dict
+from bus.reporter import EventReporter
+from robot_bridge.mocap import (
+    BackendContext,
+    GizmoBackend,
+    MocapBridge,
+    MocapError,
+    MotionCaptureTracker,
+    ReplayBackend,
+    load_replay_csv,
+    make_mocap_backend,
+)
+
+KEYS = RigKeys("t")
+
+
+class Clock:
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def _csv(tmp_path, rows, header="t_s,x,y,z,qx,qy,qz,qw"):
+    path = tmp_path / "trial.csv"
+    path.write_text(header + "\n" + "\n".join(rows) + "\n")
+    return path
+
+
+def test_replay_follows_recorded_timing_and_occlusions(tmp_path):
+    path = _csv(tmp_path, ["10.0,0.1,0,0,0,0,0,1", "10.5,0.2,0,0,0,0,0,1", "11.0,,,,,,,", "11.5,0.4,0,0,0,0,0,1"])
+    clock = Clock()
+    with ReplayBackend(path, loop=False, clock=clock) as replay:
+        assert replay.read().position[0] == pytest.approx(0.1)
+        assert replay.read() is None  # nothing new yet
+        clock.t = 0.6
+        assert replay.read().position[0] == pytest.approx(0.2)
+        clock.t = 1.1
+        assert replay.read().valid is False  # the occluded row
+        clock.t = 1.6
+        assert replay.read().position[0] == pytest.approx(0.4)
+        clock.t = 5.0
+        assert replay.read() is None  # played once
+
+
+def test_replay_loops(tmp_path):
+    path = _csv(tmp_path, ["0,0.1,0,0,0,0,0,1", "1,0.2,0,0,0,0,0,1"])
+    clock = Clock()
+    with ReplayBackend(path, loop=True, clock=clock) as replay:
+        replay.read()
+        clock.t = 1.0
+        assert replay.read().position[0] == pytest.approx(0.2)
+        clock.t = 2.0  # period = span + one interval = 2 s
+        assert replay.read().position[0] == pytest.approx(0.1)
+
+
+@pytest.mark.parametrize(
+    "header, rows, needle",
+    [
+        ("t,x,y,z,qx,qy,qz,qw", ["0,0,0,0,0,0,0,1"], "header"),
+        (None, ["0,0,0,0,0,0,1"], "7 fields"),
+        (None, ["0,a,0,0,0,0,0,1"], "not numeric"),
+        (None, ["1,0,0,0,0,0,0,1", "0,0,0,0,0,0,0,1"], "non-decreasing"),
+        (None, ["0,0,0,0,0,0,0,2"], "unit quaternion"),
+        (None, ["0,0,,0,0,0,0,1"], "all pose fields or none"),
+        (None, [], "no rows"),
+    ],
+)
+def test_replay_file_errors_name_the_row_and_format(tmp_path, header, rows, needle):
+    path = _csv(tmp_path, rows, header or "t_s,x,y,z,qx,qy,qz,qw")
+    with pytest.raises(MocapError, match=needle):
+        ReplayBackend(path)
+
+
+def test_gizmo_reports_the_pose_set_on_its_key():
+    hub = MemoryHub()
+    side, console = MemoryTransport(hub), MemoryTransport(hub)
+    reporter = EventReporter(side, KEYS, "mocap/hand")
+    with GizmoBackend(side, KEYS, reporter=reporter) as gizmo:
+        assert gizmo.read() is None
+        pose = HandSample(seq=9, t_ns=1, valid=True, position=[0.3, 0.1, 0.0], quaternion=[0, 0, 0, 1])
+        console.publish(KEYS.mocap_gizmo, pose.to_bytes())
+        s = gizmo.read()
+        assert s.valid and np.allclose(s.position, [0.3, 0.1, 0.0]) and s.t_ns > 1
+        console.publish(KEYS.mocap_gizmo, b"junk")
+        assert gizmo.read().valid and reporter.rejections[KEYS.mocap_gizmo] == 1
+        console.publish(KEYS.mocap_gizmo, HandSample.missing(1, 1).to_bytes())
+        assert gizmo.read().valid is False
+
+
+def test_bridge_publishes_at_rate_with_sequence_and_marks_stale_invalid():
+    hub = MemoryHub()
+    side, test = MemoryTransport(hub), MemoryTransport(hub)
+    samples, events = Recorder(), Recorder()
+    test.subscribe(KEYS.mocap_hand, samples)
+    test.subscribe(KEYS.events, events)
+    gizmo = GizmoBackend(side, KEYS)
+    bridge = MocapBridge(side, KEYS, gizmo, rate_hz=200.0, stale_timeout_s=0.1).start()
+    try:
+        assert wait_until(lambda: len(samples.snapshot()) >= 10, 2.0)
+        got = [HandSample.from_bytes(p) for _, p in samples.snapshot()]
+        assert not any(s.valid for s in got)  # nothing set yet: invalid, never a zero pose
+        gizmo.set_pose(HandSample(seq=0, t_ns=now_ns(), valid=True, position=[0.1, 0.2, 0.3], quaternion=[0, 0, 0, 1]))
+        assert wait_until(lambda: HandSample.from_bytes(samples.snapshot()[-1][1]).valid, 1.0)
+        seqs = [HandSample.from_bytes(p).seq for _, p in samples.snapshot()]
+        assert seqs == list(range(1, len(seqs) + 1))
+        kinds = [Event.from_bytes(p).kind for _, p in events.snapshot()]
+        assert "mocap.body_found" in kinds
+    finally:
+        bridge.close()
+
+
+def test_motioncapture_mock_backend_streams_the_body_and_flags_a_missing_one():
+    tracker = MotionCaptureTracker("mock", rigid_body="hand", mock_rigid_bodies="hand(0.1,0.2,0.3,1,0,0,0)", frequency_hz=100)
+    other = MotionCaptureTracker("mock", rigid_body="glove", mock_rigid_bodies="hand(0.1,0.2,0.3,1,0,0,0)", frequency_hz=100)
+    with tracker, other:
+        assert wait_until(lambda: (s := tracker.read()) is not None and s.valid and np.allclose(s.position, [0.1, 0.2, 0.3]), 10.0)
+        assert wait_until(lambda: (s := other.read()) is not None and not s.valid, 10.0)
+
+
+def test_factory_picks_the_configured_backend_and_names_problems(tmp_path):
+    hub = MemoryHub()
+    t = MemoryTransport(hub)
+    ctx = lambda rig: BackendContext(t, KEYS, EventReporter(t, KEYS, "mocap/hand"), rig)  # noqa: E731
+    rig = rig_config_from_dict({"mocap": {"backend": "gizmo"}})
+    assert isinstance(make_mocap_backend(rig.mocap, ctx(rig)), GizmoBackend)
+    rig = rig_config_from_dict({"mocap": {"backend": "replay"}})
+    with pytest.raises(MocapError, match="needs a CSV"):
+        make_mocap_backend(rig.mocap, ctx(rig))
+    rig = rig_config_from_dict({"mocap": {"backend": "vicon"}})
+    with pytest.raises(MocapError, match="needs a host"):
+        make_mocap_backend(rig.mocap, ctx(rig))
+    path = _csv(tmp_path, ["0,0,0,0,0,0,0,1"])
+    rig = rig_config_from_dict({"mocap": {"backend": "replay", "replay_file": str(path)}})
+    assert isinstance(make_mocap_backend(rig.mocap, ctx(rig)), ReplayBackend)
+    times, poses = load_replay_csv(path)
+    assert times.shape == (1,) and poses.shape == (1, 7)
