@@ -1,0 +1,326 @@
+"""The solver node: mocap/hand in, robot/command out; the active trial's controller, task machine and IK.
+
+    node = SolverNode(transport, keys, study, rig)
+    node.start()   # a worker thread; node.close() stops it
+
+- On each hand sample (the worker takes the newest; the transport callback only hands it over):
+  during a trial, mapping -> controller -> task machine -> IK -> ``JointCommand`` (carrying the hand
+  sample's ``seq`` and source ``t_ns``, so latency is measured end to end); between trials, the held
+  joint angles (the arm stays still and the bridge's watchdog stays quiet).
+- An occluded hand (``valid=False``) or a stream silent for ``stale_timeout_s`` holds the arm and
+  says so (``solver.hold``); the next valid sample re-anchors the mapping so the arm resumes from
+  where it stopped, with no jump (``solver.resume``).
+- ``trial/control``: ``start`` (task, trial 1..N, condition), ``stop``, ``abort``, ``estop`` (no
+  commands until ``reset``), ``reset`` (with a task: move to its start configuration at half the
+  velocity limit), ``gripper``, ``set_controller`` (``w1`` of a running SDC).
+- Trial events: ``trial.started``, ``segment.complete``, ``edge.hit``, ``trial.completed``,
+  ``trial.stopped``; solver state for the display at ``display_rate_hz``.
+- The node commands nothing until it has seen the arm's measured joint angles (robot/state).
+Nothing received on the bus can raise out of the node: a bad payload is rejected with a reason.
+"""
+
+from __future__ import annotations
+
+import collections
+import logging
+import threading
+import time
+
+import numpy as np
+
+from bus import HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl, WireError, now_ns
+from bus.liveliness import LivelinessMonitor
+from bus.reporter import EventReporter
+from bus.rig_config import RigConfig
+from bus.transport import Transport
+from solver.errors import SolverError
+from solver.mimicry import MimicryMapping
+from solver.node.trial_run import TrialRun
+from solver.robot import IkSolver, load_arm_model
+from solver.tool_tracker import ToolTracker
+from studies import Study, StudyError
+
+log = logging.getLogger("solver.node")
+
+RESET_SPEED_FRACTION = 0.5
+"""A reset moves the joints at this share of their velocity limits."""
+
+
+class SolverNode:
+    """Runs trials on the bus (see the module docstring)."""
+
+    def __init__(self, transport: Transport, keys: RigKeys, study: Study, rig: RigConfig, *, name: str = "main",
+                 display_rate_hz: float = 50.0) -> None:
+        self.transport = transport
+        self.keys = keys
+        self.study = study
+        self.rig = rig
+        self.name = name
+        self.source = f"solver/{name}"
+        self.nominal_dt = 1.0 / rig.mocap.rate_hz
+        self.stale_timeout_s = rig.mocap.stale_timeout_s
+        self.display_period_s = 1.0 / display_rate_hz
+        self.model = load_arm_model()
+        self.tracker = ToolTracker(self.model, IkSolver(self.model))
+        self.reporter = EventReporter(transport, keys, self.source)
+        self._lock = threading.Lock()
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._hand: HandSample | None = None
+        self._controls: collections.deque[TrialControl] = collections.deque(maxlen=256)
+        self._robot_q: np.ndarray | None = None
+        self.run: TrialRun | None = None
+        self.mode = "waiting_for_robot"  # -> idle, running, resetting, estopped
+        self.gripper = 0.0
+        self.held_reason: str | None = None
+        self.command_seq = 0
+        self.state_seq = 0
+        self._last_hand_rx: float | None = None
+        self._last_hand_t_ns: int | None = None
+        self._last_display = 0.0
+        self._reset_target: np.ndarray | None = None
+        self.samples_processed = 0
+        self._pub_cmd = transport.declare_publisher(keys.robot_command, **vars(keys.delivery(keys.robot_command)))
+        self._pub_state = transport.declare_publisher(keys.solver_state, **vars(keys.delivery(keys.solver_state)))
+        self._subs = [
+            transport.subscribe(keys.mocap_hand, self._on_hand),
+            transport.subscribe(keys.trial_control, self._on_control),
+            transport.subscribe(keys.robot_state, self._on_robot_state),
+        ]
+        self.token = transport.declare_liveliness(keys.alive("solver", name))
+        self.monitor = LivelinessMonitor(transport, keys, report_source=self.source)
+        self._thread: threading.Thread | None = None
+
+    # -- transport callbacks: decode, hand over, never raise -------------------------------------------
+    def _on_hand(self, key: str, payload: bytes) -> None:
+        try:
+            sample = HandSample.from_bytes(payload)
+        except WireError as exc:
+            self.reporter.rejected(key, str(exc))
+            return
+        with self._lock:
+            self._hand = sample
+        self._wake.set()
+
+    def _on_control(self, key: str, payload: bytes) -> None:
+        try:
+            control = TrialControl.from_bytes(payload)
+        except WireError as exc:
+            self.reporter.rejected(key, str(exc))
+            return
+        with self._lock:
+            self._controls.append(control)
+        self._wake.set()
+
+    def _on_robot_state(self, key: str, payload: bytes) -> None:
+        try:
+            state = JointState.from_bytes(payload)
+        except WireError as exc:
+            self.reporter.rejected(key, str(exc))
+            return
+        with self._lock:
+            self._robot_q = state.q.copy()
+
+    # -- the worker -------------------------------------------------------------------------------------
+    def start(self) -> "SolverNode":
+        self._thread = threading.Thread(target=self.loop, name="solver-node", daemon=True)
+        self._thread.start()
+        return self
+
+    def loop(self) -> None:
+        while not self._stop.is_set():
+            self._wake.wait(self.nominal_dt)
+            self._wake.clear()
+            try:
+                self._tick()
+            except Exception:  # noqa: BLE001 - the node must survive anything; the arm then holds
+                log.exception("solver tick failed")
+                self._hold("internal error")
+
+    def _tick(self) -> None:
+        with self._lock:
+            controls = list(self._controls)
+            self._controls.clear()
+            sample, self._hand = self._hand, None
+            robot_q = self._robot_q
+        if self.mode == "waiting_for_robot" and robot_q is not None:
+            self.tracker.q = np.clip(robot_q, self.model.lower, self.model.upper)
+            self.mode = "idle"
+            self.reporter.event("solver.ready", "robot state seen; holding the arm where it is")
+        for control in controls:
+            self._control(control)
+        now = time.monotonic()
+        if sample is not None:
+            self._last_hand_rx = now
+            self._on_sample(sample, now)
+        elif self._last_hand_rx is not None and now - self._last_hand_rx > self.stale_timeout_s:
+            self._hold("mocap stream stale", publish=False)  # nothing to publish on: the bridge's watchdog holds too
+
+    def _on_sample(self, sample: HandSample, now: float) -> None:
+        if self.mode in ("waiting_for_robot", "estopped"):
+            return
+        dt = self.nominal_dt
+        if self._last_hand_t_ns is not None and sample.t_ns > self._last_hand_t_ns:
+            dt = min(max((sample.t_ns - self._last_hand_t_ns) * 1e-9, 1e-4), self.nominal_dt)
+        self._last_hand_t_ns = sample.t_ns
+        if self.mode == "resetting":
+            self._reset_step(dt)
+            self._publish_command(sample)
+            return
+        if self.mode != "running" or self.run is None:
+            self._publish_command(sample)  # idle: hold the joints still
+            return
+        if not sample.valid:
+            self._hold("hand not tracked (occluded or missing)")
+            self.run.unanchor()
+            self._publish_command(sample)
+            return
+        if self.held_reason is not None:
+            self.reporter.event("solver.resume", f"resuming after: {self.held_reason}", reason=self.held_reason)
+            self.held_reason = None
+            self.run.unanchor()
+        t0 = time.perf_counter()
+        try:
+            rs = self.run.step(sample.position, sample.quaternion, self.gripper >= 0.5, dt)
+        except SolverError as exc:
+            self._hold(f"solver rejected the input: {exc}")
+            self._publish_command(sample)
+            return
+        self._publish_command(sample)
+        total = time.perf_counter() - t0
+        step = rs.step
+        if step.completed:
+            self.reporter.event("segment.complete", f"segment {step.completed_name!r} complete",
+                                task=self.run.task, trial=self.run.trial, segment=step.segment_index - 1,
+                                name=step.completed_name, source_kind="rig")
+        if rs.edge_hit:
+            self.reporter.event("edge.hit", "the tool hit the pan's edge", task=self.run.task, trial=self.run.trial,
+                                hits=self.run.edge_band.hits, source_kind="rig")
+        if now - self._last_display >= self.display_period_s or step.done:
+            self._last_display = now
+            self._publish_display(rs, sample, total)
+        if step.done:
+            self.reporter.event("trial.completed", "all segments complete", task=self.run.task, trial=self.run.trial,
+                                segments=len(self.run.machine.segments),
+                                edge_hits=self.run.edge_band.hits if self.run.edge_band else 0)
+            self.mode = "idle"
+            self.run = None
+
+    # -- outputs ---------------------------------------------------------------------------------------
+    def _publish_command(self, sample: HandSample) -> None:
+        self.command_seq += 1
+        command = JointCommand(seq=sample.seq, t_ns=sample.t_ns, q=self.tracker.q, gripper=self.gripper)
+        self._pub_cmd.put(command.to_bytes())
+        self.samples_processed += 1
+
+    def _publish_display(self, rs, sample: HandSample, total_s: float) -> None:
+        controller = self.run.machine.controller
+        shown = controller.display() if controller is not None else {}
+        curve = self.run.machine.curve
+        self.state_seq += 1
+        state = SolverState(
+            seq=self.state_seq, t_ns=sample.t_ns,
+            particles=shown.get("particles"), curve=shown.get("curve"),
+            ideal=shown.get("idealized", curve.sample(64) if curve is not None else None),
+            projection=rs.step.command, hand=rs.hand6, segment=min(rs.step.segment_index, 2**31 - 1),
+            controller_s=rs.controller_s, ik_s=rs.ik_s, total_s=total_s,
+        )
+        self._pub_state.put(state.to_bytes())
+
+    def _hold(self, reason: str, *, publish: bool = True) -> None:
+        if self.held_reason == reason:
+            return
+        self.held_reason = reason
+        if self.mode == "running" or publish:
+            self.reporter.event("solver.hold", f"holding the arm: {reason}", level="warning", reason=reason)
+
+    # -- trial control ---------------------------------------------------------------------------------
+    def _control(self, c: TrialControl) -> None:
+        try:
+            if c.action == "start":
+                self._start_trial(c)
+            elif c.action in ("stop", "abort"):
+                self._end_trial(c.action)
+            elif c.action == "estop":
+                self._end_trial("estop")
+                self.mode = "estopped"
+            elif c.action == "reset":
+                self._begin_reset(c.task)
+            elif c.action == "gripper":
+                self.gripper = float(c.gripper)
+            elif c.action == "set_controller":
+                self._set_controller(c)
+        except (SolverError, StudyError, ValueError) as exc:
+            self.reporter.event("control.rejected", f"{c.action}: {exc}", level="error", action=c.action)
+
+    def _start_trial(self, c: TrialControl) -> None:
+        if self.mode in ("waiting_for_robot", "estopped"):
+            raise ValueError(f"cannot start a trial while {self.mode.replace('_', ' ')} (send reset after an e-stop)")
+        if self.mode == "running":
+            raise ValueError(f"trial {self.run.trial} of {self.run.task} is running; stop it first")
+        condition = c.condition or "direct"
+        mapping = MimicryMapping(self.rig.mimicry.rotation_mocap_to_robot, self.rig.mimicry.translation_scale)
+        self.tracker.ik.reset()
+        self.run = TrialRun(self.study, c.task, int(c.trial), condition, self.tracker, mapping)
+        self.mode = "running"
+        self.held_reason = None
+        self.reporter.event("trial.started", f"{c.task} trial {c.trial} ({condition})", task=c.task, trial=c.trial,
+                            condition=condition, controller=self.run.setting.controller, **self.run.setting.params())
+
+    def _end_trial(self, why: str) -> None:
+        if self.run is not None:
+            self.reporter.event("trial.stopped", f"trial {self.run.trial} of {self.run.task}: {why}", task=self.run.task,
+                                trial=self.run.trial, reason=why, segments_completed=self.run.machine.index)
+        self.run = None
+        if self.mode in ("running", "resetting"):
+            self.mode = "idle"
+
+    def _begin_reset(self, task: str | None) -> None:
+        self._end_trial("reset")
+        if self.mode == "estopped":
+            self.mode = "idle"
+        if self.mode == "waiting_for_robot":
+            raise ValueError("cannot reset before the robot's state is known")
+        if task is None:
+            return
+        settle = ToolTracker(self.model, IkSolver(self.model), self.tracker.reference_rotation)
+        self._reset_target = settle.settle(self.study.start_pose(task))
+        self.mode = "resetting"
+        self.reporter.event("robot.resetting", f"moving to the start of {task}", task=task)
+
+    def _reset_step(self, dt: float) -> None:
+        step = np.clip(self._reset_target - self.tracker.q, -RESET_SPEED_FRACTION * self.model.velocity_limit * dt,
+                       RESET_SPEED_FRACTION * self.model.velocity_limit * dt)
+        self.tracker.q = self.tracker.q + step
+        if np.max(np.abs(self._reset_target - self.tracker.q)) < 1e-6:
+            self.tracker.q = self._reset_target.copy()
+            self.mode = "idle"
+            self.reporter.event("robot.reset_done", "at the task's start configuration")
+
+    def _set_controller(self, c: TrialControl) -> None:
+        if self.run is None or self.run.machine.controller is None:
+            raise ValueError("no trial is running")
+        controller = self.run.machine.controller
+        if "w1" in c.parameters and hasattr(controller, "w1"):
+            controller.w1 = c.parameters["w1"]
+        else:
+            raise ValueError(f"only w1 of a running sdc controller can change; got {sorted(c.parameters)}")
+
+    # -- lifecycle ---------------------------------------------------------------------------------------
+    def close(self) -> None:
+        self._stop.set()
+        self._wake.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        for sub in self._subs:
+            sub.close()
+        self.monitor.close()
+        self.token.close()
+        self._pub_cmd.close()
+        self._pub_state.close()
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,93 @@
+"""One running trial on the rig: mimicry mapping -> controller -> task machine -> IK (no bus, no clock).
+
+The hand pose (mocap frame) is mapped through the calibrated mimicry mapping, relative to its pose when
+control started, to a 6D point in the robot's task frame (``u``); the trial's controller and task machine
+turn it into the commanded point; the tool tracker turns that into joint angles within the arm's limits.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from solver import EdgeBand, TaskMachine, TaskStep
+from solver.mimicry import MimicryMapping
+from solver.rotations import pose6_from_pose, pose_from_pose6
+from solver.tool_tracker import ToolTracker
+from studies import Study
+
+
+@dataclass(frozen=True)
+class RunStep:
+    """One tick of a trial: joint command (rad), the hand's 6D point, the machine's step, edge hit, timings (s)."""
+
+    q: np.ndarray
+    hand6: np.ndarray
+    step: TaskStep
+    tool6: np.ndarray
+    edge_hit: bool
+    controller_s: float
+    ik_s: float
+
+
+class TrialRun:
+    """A trial of ``task`` (trial 1..N of ``condition``'s schedule) driven by hand samples."""
+
+    def __init__(self, study: Study, task: str, trial: int, condition: str, tracker: ToolTracker,
+                 mapping: MimicryMapping, *, setting=None) -> None:
+        self.study = study
+        self.task = task
+        self.trial = trial
+        self.condition = condition
+        self.setting = setting or study.trial_setting(condition, trial)
+        self.tracker = tracker
+        self.mapping = mapping
+        self.start_pose = tracker.tool_pose6()
+        self.machine = TaskMachine(study.segments(task), study.controller_factory(self.setting), self.start_pose)
+        band = study.task(task).edge_band
+        self.edge_band = (
+            EdgeBand(band.center_m, band.normal, band.inner_radius_m, band.outer_radius_m, band.release_m) if band else None
+        )
+        self._last_u = self.start_pose.copy()
+        self._anchored = False
+
+    @property
+    def anchored(self) -> bool:
+        return self._anchored
+
+    def anchor(self, hand_position, hand_quat_xyzw) -> None:
+        """(Re-)start the mapping at this hand pose so that ``u`` continues from its last value.
+
+        Called when control starts (``u`` = the robot's start pose) and after every hold (occlusion,
+        stale stream): the hand may have moved meanwhile, and re-anchoring is what keeps the robot
+        from jumping when tracking resumes (a clutch).
+        """
+        p, R = pose_from_pose6(self._last_u, self.tracker.reference_rotation)
+        self.mapping.start(hand_position, Rotation.from_quat(hand_quat_xyzw).as_matrix(), p, R)
+        self._anchored = True
+
+    def unanchor(self) -> None:
+        """Mark the mapping stale (the next valid sample re-anchors it)."""
+        self._anchored = False
+
+    def hand6(self, hand_position, hand_quat_xyzw) -> np.ndarray:
+        """The hand sample as a 6D point in the task frame."""
+        p, R = self.mapping.map(hand_position, Rotation.from_quat(hand_quat_xyzw).as_matrix())
+        return pose6_from_pose(p, R, self.tracker.reference_rotation)
+
+    def step(self, hand_position, hand_quat_xyzw, gripper_closed: bool, dt: float) -> RunStep:
+        """One control tick from a valid hand sample; ``dt`` (s) is the control period."""
+        if not self._anchored:
+            self.anchor(hand_position, hand_quat_xyzw)
+        t0 = time.perf_counter()
+        u = self.hand6(hand_position, hand_quat_xyzw)
+        self._last_u = u
+        step = self.machine.update(u, gripper_closed)
+        t1 = time.perf_counter()
+        moved = self.tracker.track(step.command, dt)
+        t2 = time.perf_counter()
+        hit = self.edge_band.update(moved.tool_pose6[:3]) if self.edge_band is not None else False
+        return RunStep(moved.q, u, step, moved.tool_pose6, hit, t1 - t0, t2 - t1)
