@@ -195,3 +195,55 @@ def test_sigterm_and_sigint_stop_cleanly(pool, port):
     mocap.wait_ready()
     assert hubo.stop(signal.SIGINT) == 0
     assert mocap.stop(signal.SIGTERM) == 0
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for entry in __import__("os").listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(entry))
+    return out
+
+
+def _gone(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] == "Z"
+    except OSError:
+        return True
+
+
+def test_kill_9_of_a_tracker_bridge_leaves_no_worker_behind(pool, port):
+    mocap = pool.start("mocap", "--backend", "vicon", "--host", f"127.0.0.1:{free_port()}", *_bus_args(port)).wait_ready()
+    assert wait_until(lambda: _children(mocap.proc.pid), 5.0)  # the libmotioncapture worker
+    workers = _children(mocap.proc.pid)
+    mocap.kill9()
+    mocap.proc.wait(5.0)
+    assert wait_until(lambda: all(_gone(w) for w in workers), 3.0), workers
+
+
+def test_a_hung_hubo_is_dropped_within_its_lease(pool, port, tmp_path):
+    import signal
+
+    rig = tmp_path / "rig.yaml"
+    rig.write_text("liveliness: {lease_s: 0.5}\n")
+    hubo = pool.start("hubo", "--rig-config", str(rig), *_bus_args(port))
+    with _session(port) as bus:
+        monitor = LivelinessMonitor(bus, KEYS)
+        hubo.wait_ready()
+        assert monitor.wait_for("hubo", "arm", 5.0)
+        t0 = time.monotonic()
+        hubo.proc.send_signal(signal.SIGSTOP)
+        try:
+            assert monitor.wait_for("hubo", "arm", 2.0, alive=False)
+            latency = monitor.last_change_monotonic[("hubo", "arm")] - t0
+        finally:
+            hubo.proc.send_signal(signal.SIGCONT)
+    print(f"SIGSTOP noticed after {latency * 1000:.0f} ms (lease 500 ms)")
+    assert latency <= 0.75  # the lease (0.5 s) plus scheduling slack

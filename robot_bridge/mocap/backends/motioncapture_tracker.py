@@ -19,6 +19,7 @@ A frame without the rigid body (occluded or unknown) is a ``valid=False`` sample
 from __future__ import annotations
 
 import multiprocessing
+import os
 import threading
 import time
 
@@ -102,7 +103,7 @@ class MotionCaptureTracker(MocapBackend):
     def _start_worker(self):
         parent_conn, child_conn = self._ctx.Pipe(duplex=False)
         process = self._ctx.Process(
-            target=motioncapture_worker.run, args=(self.kind, self.options, self.rigid_body, child_conn),
+            target=motioncapture_worker.run, args=(self.kind, self.options, self.rigid_body, child_conn, os.getpid()),
             name=f"sdc-mocap-{self.kind}", daemon=True,
         )
         process.start()

@@ -28,11 +28,15 @@ def _die_with_parent() -> None:
         pass
 
 
-def run(kind: str, options: dict, rigid_body: str, conn) -> None:
-    """Connect to the tracker and stream frames of ``rigid_body`` into ``conn`` until the pipe closes."""
+def run(kind: str, options: dict, rigid_body: str, conn, parent: int) -> None:
+    """Connect to the tracker and stream frames of ``rigid_body`` into ``conn`` until the pipe closes.
+
+    ``parent`` is the bridge's pid: if it died before this process armed its death signal, exit.
+    """
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when this process stops
-    parent = os.getppid()
+    if os.getppid() != parent:
+        return
     try:
         import motioncapture
 
