@@ -1,0 +1,91 @@
+"""A headless experimenter: runs a condition's trials on the rig over the bus and prints what happened.
+
+Until the session server drives the rig, this is what ``sdc demo --headless`` runs: per trial, reset
+the arm to the task's start, start the trial, wait for ``trial.completed`` (or the study's time
+limit, then stop it), print one line.
+"""
+
+from __future__ import annotations
+
+import queue
+import time
+
+from bus import Event, RigKeys, TrialControl, WireError
+from bus.transport import Transport
+from studies import Study
+
+
+class DemoDriver:
+    """Sends trial control and waits for the rig's events."""
+
+    def __init__(self, transport: Transport, keys: RigKeys, study: Study, *, print_fn=print) -> None:
+        self.transport = transport
+        self.keys = keys
+        self.study = study
+        self.print = print_fn
+        self.events: queue.Queue[Event] = queue.Queue()
+        self._sub = transport.subscribe(keys.events, self._on_event)
+
+    def _on_event(self, key: str, payload: bytes) -> None:
+        try:
+            self.events.put(Event.from_bytes(payload))
+        except WireError:
+            pass
+
+    def _send(self, **fields) -> None:
+        self.transport.publish(self.keys.trial_control, TrialControl(source="demo/driver", **fields).to_bytes())
+
+    def _wait(self, kinds: set[str], timeout_s: float, stop) -> Event | None:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and not stop.is_set():
+            try:
+                event = self.events.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            if event.kind in ("segment.complete", "edge.hit", "solver.hold", "solver.resume", "peer.lost", "hubo.hold"):
+                self.print(f"  {event.source:12s} {event.kind:18s} {event.message}")
+            if event.kind in kinds:
+                return event
+        return None
+
+    def wait_for_rig(self, timeout_s: float = 30.0) -> None:
+        """Wait until the solver, the Hubo bridge and the mocap bridge are alive on the bus."""
+        from bus.liveliness import LivelinessMonitor
+
+        with LivelinessMonitor(self.transport, self.keys) as monitor:
+            for role, name in (("solver", "main"), ("hubo", "arm"), ("mocap", "hand")):
+                if not monitor.wait_for(role, name, timeout_s):
+                    raise RuntimeError(f"{role}/{name} is not alive on the bus after {timeout_s:.0f} s")
+
+    def run_trial(self, task: str, condition: str, trial: int, seed: int, stop) -> dict:
+        """Reset, start, wait; returns what happened (completed, time s, segments, edge hits)."""
+        deadline = time.monotonic() + 30.0
+        while True:  # the solver refuses a reset until it has seen the arm's state
+            self._send(action="reset", task=task)
+            got = self._wait({"robot.reset_done", "control.rejected"}, 10.0, stop)
+            if got is not None and got.kind == "robot.reset_done":
+                break
+            if time.monotonic() > deadline or stop.is_set():
+                raise RuntimeError("the solver did not reset the arm within 30 s" + (f": {got.message}" if got else ""))
+            time.sleep(0.3)
+        setting = self.study.trial_setting(condition, trial)
+        self.print(f"{task} trial {trial} ({condition}: {setting.controller} {setting.params() or ''})")
+        t0 = time.monotonic()
+        self._send(action="start", task=task, trial=trial, condition=condition, parameters={"seed": float(seed)})
+        limit = self.study.model.trial_time_limit_s
+        done = self._wait({"trial.completed", "trial.stopped"}, limit, stop)
+        elapsed = time.monotonic() - t0
+        if done is None or done.kind != "trial.completed":
+            self._send(action="stop")
+        result = {
+            "task": task, "trial": trial, "condition": condition,
+            "completed": done is not None and done.kind == "trial.completed",
+            "time_s": round(min(elapsed, limit), 2),
+            "edge_hits": (done.detail.get("edge_hits", 0) if done is not None else 0),
+        }
+        self.print(f"  -> {'completed' if result['completed'] else 'not completed'} in {result['time_s']} s"
+                   + (f", {result['edge_hits']} edge hits" if self.study.task(task).edge_band else ""))
+        return result
+
+    def close(self) -> None:
+        self._sub.close()
