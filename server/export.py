@@ -50,10 +50,14 @@ def _database_copy(db_path: Path) -> bytes:
         mem = sqlite3.connect(":memory:")
         try:
             src.backup(mem)
-            mem.execute("PRAGMA journal_mode=DELETE")
-            return mem.serialize()
+            data = bytearray(mem.serialize())
         finally:
             mem.close()
+        # The copy keeps the source's WAL flag (header bytes 18-19 = 2); a single-file export is a
+        # rollback-journal database (1, 1), which also lets it be deserialized in memory.
+        if len(data) >= 20:
+            data[18] = data[19] = 1
+        return bytes(data)
     except sqlite3.Error as exc:
         raise ExportError(f"cannot copy {db_path}: {exc}") from None
     finally:
@@ -125,6 +129,8 @@ def export_session_bytes(session_dir: str | Path) -> bytes:
 def export_session(session_dir: str | Path, target: str | Path, *, force: bool = False) -> ExportResult:
     """Write the session's zip to ``target`` (``.zip``; its directory must exist; not inside the session)."""
     session_dir = Path(session_dir)
+    if not (session_dir / paths.DATABASE_NAME).is_file():
+        raise ExportError(f"{session_dir} holds no session ({paths.DATABASE_NAME} is missing)")
     target = Path(target)
     if target.suffix.lower() != ".zip":
         raise ExportError(f"the export target must end in .zip; got {str(target)!r}")

@@ -18,7 +18,7 @@ def study_file(tmp_path: Path, **overrides) -> Path:
     """The paper's study with top-level fields overridden (e.g. countdown_s=0), as a file in tmp_path."""
     data = yaml.safe_load(PAPER.read_text())
     data.update(overrides)
-    path = tmp_path / f"study-{abs(hash(tuple(sorted(overrides.items())))) % 10**8}.yaml"
+    path = tmp_path / f"study-{len(list(tmp_path.glob('study-*.yaml')))}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
 

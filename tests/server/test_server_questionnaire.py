@@ -1,0 +1,52 @@
+import pytest
+
+from server import FakeClock, QuestionnaireError, Session, check_answers
+from server_helpers import run_trial_to_end, study_file
+from studies import load_study
+
+Q = load_study().model.questionnaire
+
+
+def test_answers_are_validated():
+    assert check_answers(Q, [1, 2, 3, 4, 5, 6, 7, 1, 2, 3]) == [1, 2, 3, 4, 5, 6, 7, 1, 2, 3]
+    assert check_answers(Q, [4, None, 4, 4, 4, 4, 4, 4, 4, 4])[1] is None  # skipped item
+    with pytest.raises(QuestionnaireError, match="10 items; got 9"):
+        check_answers(Q, [4] * 9)
+    with pytest.raises(QuestionnaireError, match=r"item 3 \(robot_intelligence.*1\.\.7"):
+        check_answers(Q, [4, 4, 8, 4, 4, 4, 4, 4, 4, 4])
+    for bad in (0, 3.5, True, "5"):
+        with pytest.raises(QuestionnaireError):
+            check_answers(Q, [bad] + [4] * 9)
+    with pytest.raises(QuestionnaireError, match="list"):
+        check_answers(Q, "4444444444")
+
+
+def test_questionnaire_after_the_three_tasks_and_never_changed(tmp_path):
+    clock = FakeClock()
+    short = study_file(tmp_path, trials_per_task=1, conditions={
+        c: {"title": c, "schedule": [{"controller": "direct"}]} for c in ("sdc", "svf", "direct", "overhelp")})
+    with Session.create(tmp_path / "s", short, seed=3, clock=clock, practice="none") as s:
+        s.register_participant("P01")
+        with pytest.raises(QuestionnaireError, match="comes after the tasks: P01 still has trial 1"):
+            s.submit_questionnaire("P01", [4] * 10)
+        for _ in range(3):
+            run_trial_to_end(s, clock, "P01")
+        assert s.is_finished("P01")
+        s.submit_questionnaire("P01", [5, 6, 4, 4, 5, 6, 6, 5, 2, None])
+        with pytest.raises(QuestionnaireError, match="already submitted"):
+            s.submit_questionnaire("P01", [1] * 10)
+        assert s.questionnaire("P01") == [5, 6, 4, 4, 5, 6, 6, 5, 2, None]
+        text = (tmp_path / "s" / "summaries" / "questionnaire.csv").read_text().splitlines()
+    assert text[0].split(",")[3:] == ["q1_fluency", "q2_fluency", "q3_robot_intelligence", "q4_robot_intelligence",
+                                      "q5_robot_intelligence", "q6_trust", "q7_trust", "q8_goal_understanding",
+                                      "q9_goal_understanding_inverted", "q10_goal_understanding"]
+    assert text[1].startswith("P01,") and text[1].endswith(",5,6,4,4,5,6,6,5,2,")
+
+
+def test_a_withdrawn_participant_may_answer_and_gets_no_more_trials(tmp_path):
+    with Session.create(tmp_path / "s", seed=3, clock=FakeClock()) as s:
+        s.register_participant("P01")
+        s.withdraw("P01", "felt unwell")
+        with pytest.raises(ValueError, match="withdrawn"):
+            s.start("P01")
+        s.submit_questionnaire("P01", [4] * 10)
