@@ -105,8 +105,23 @@ RAW_SCHEMA = _obj("sdc.RawPayload", {
 
 
 def _json_model_schema(model, title: str) -> dict:
+    """The pydantic model's JSON schema with its ``$defs`` inlined (viewers resolve ``$ref`` unevenly)."""
     schema = model.model_json_schema()
+    defs = schema.pop("$defs", {})
+
+    def inline(node):
+        if isinstance(node, dict):
+            ref = node.get("$ref", "")
+            if ref.startswith("#/$defs/") and ref[8:] in defs and len(node) == 1:
+                return inline(defs[ref[8:]])
+            return {k: inline(v) for k, v in node.items()}
+        if isinstance(node, list):
+            return [inline(v) for v in node]
+        return node
+
+    schema = inline(schema)
     schema["title"] = title
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     return schema
 
 

@@ -13,10 +13,12 @@ crash at any moment resumes at the same trial: :meth:`Session.open` marks a tria
 countdown or running as ``interrupted`` (its partial MCAP log kept) and offers the same slot again.
 
 With a ``transport`` the session publishes :class:`bus.TrialControl` on ``trial/control``
-(``set_controller`` at the countdown, ``start`` when control starts, ``stop``/``abort``/``estop``,
-``reset``) and its events on ``events``, and accepts the rig's ``task.segment_complete`` and
-``task.edge_hit`` events for the running trial. ``TrialControl.trial`` is the 0-based position in the
-task's sequence: 0 the practice phase, 1..n the trials.
+(``start`` when control starts, i.e. at the end of the countdown; ``stop``/``abort``/``estop``;
+``reset``) and its events on ``events``, and accepts the rig's ``segment.complete`` and ``edge.hit``
+events (the solver node's kinds) for the running trial. ``start`` carries ``task``, ``trial`` (1..n,
+as the solver node reads it), ``condition``, ``participant``, ``controller`` and ``parameters``; the
+practice phase is sent as trial 1 of condition ``direct`` (direct mimicry), since TrialControl has no
+practice field.
 """
 
 from __future__ import annotations
@@ -52,10 +54,10 @@ from server.trial_machine import ACTIVE, DONE, TrialState, TrialTimer, check_tra
 
 log = logging.getLogger("server.session")
 
-RIG_SEGMENT_COMPLETE = "task.segment_complete"
+RIG_SEGMENT_COMPLETE = "segment.complete"
 """Event kind the rig (solver node) publishes when its task machine completes a segment (detail: segment, name)."""
-RIG_EDGE_HIT = "task.edge_hit"
-"""Event kind the rig publishes for an edge hit (stirring)."""
+RIG_EDGE_HIT = "edge.hit"
+"""Event kind the rig (solver node) publishes for an edge hit (stirring)."""
 
 SERVER_EVENT_KINDS = ("trial.countdown", "trial.start", "trial.segment", "trial.edge_hit", "trial.stop",
                       "trial.timeout", "trial.abort", "trial.estop", "trial.note", "trial.interrupted")
@@ -386,7 +388,6 @@ class Session:
             raise
         self._active = _Active(info, p.condition, TrialTimer(slot.countdown_s, slot.time_limit_s, now), recorder,
                                TrialState.COUNTDOWN)
-        self._control("set_controller", info, p.condition)
         self._event("trial.countdown", now, f"{info.label}: countdown {slot.countdown_s:g} s",
                     countdown_s=slot.countdown_s)
         self.tick()
@@ -671,8 +672,10 @@ class Session:
             return
         fields: dict = {"action": action, "source": self.source}
         if info is not None:
-            fields.update(task=info.task, trial=info.number, participant=info.participant, condition=condition,
-                          controller=info.controller, parameters=info.parameters)
+            practice = info.kind == "practice"
+            fields.update(task=info.task, trial=1 if practice else info.number, participant=info.participant,
+                          condition="direct" if practice else condition, controller=info.controller,
+                          parameters=info.parameters)
         if action not in ("start", "set_controller"):
             fields = {k: v for k, v in fields.items() if k in ("action", "source", "task", "trial", "participant")}
         try:
@@ -714,6 +717,8 @@ class Session:
             if a is None or a.state != TrialState.RUNNING or at > a.timer.limit_due:
                 log.info("rig event %s ignored: no trial running", event.kind)
                 continue
+            if a.info.kind == "practice":
+                continue  # the rig runs the practice phase as a direct trial; it has no segments to count
             source = f"rig:{event.source}" if event.source else "rig"
             try:
                 if event.kind == RIG_SEGMENT_COMPLETE:

@@ -46,8 +46,13 @@ def test_every_stream_and_event_is_recorded_with_json_schemas(tmp_path):
     times = [m.log_time for m in log.messages if m.topic != "/server/events"]
     assert [b - a for a, b in zip(times, times[1:])] == [10_000_000] * 6
     assert log.on("/mocap/hand")[0].publish_time == json.loads(json.dumps(hand))["t_ns"]
-    # The schemas are JSON Schema objects naming their fields.
+    # The schemas are self-contained JSON Schema objects naming every field of their messages.
     assert set(log.schemas["sdc.HandSample"]["properties"]) == {"seq", "t_ns", "valid", "position", "quaternion"}
+    for m in log.messages:
+        schema = log.schemas[m.schema_name]
+        assert "$ref" not in json.dumps(schema) and schema["type"] == "object"
+        assert set(m.data) <= set(schema["properties"]), m.topic
+        assert set(schema.get("required", [])) <= set(m.data), m.topic
 
 
 def test_malformed_payloads_are_counted_not_fatal(tmp_path):
@@ -111,7 +116,7 @@ def test_session_trial_log_holds_rig_streams_server_events_and_the_summary(tmp_p
     assert kinds == ["trial.countdown", "trial.start", "trial.segment", "trial.note", "trial.stop"]
     # The server's own events are not duplicated from the bus onto /events.
     assert [m.data["source"] for m in log.on("/events")] == ["hubo/arm"]
-    assert [m.data["action"] for m in log.on("/trial/control")] == ["set_controller", "start", "gripper", "stop"]
+    assert [m.data["action"] for m in log.on("/trial/control")] == ["start", "gripper", "stop"]
     summary = log.on("/trial/summary")[0].data
     assert summary["state"] == "completed" and summary["segments_completed"] == 1 and summary["elapsed_s"] == 5.0
     # Server events are on the session clock: start 5 s after the countdown, stop 5 s after the start.

@@ -166,8 +166,9 @@ def test_rig_events_mark_segments_and_the_server_tells_the_rig(tmp_path):
         info = s.start("P01")
         clock.advance(5)
         s.tick()
-        assert [c.action for c in controls] == ["set_controller", "start"]
-        assert controls[1].task == info.task and controls[1].trial == 1 and controls[1].participant == "P01"
+        assert [c.action for c in controls] == ["start"]
+        assert controls[0].task == info.task and controls[0].trial == 1 and controls[0].participant == "P01"
+        assert controls[0].condition == s.participant("P01").condition
         for k in range(info.segments_total):
             clock.advance(2)
             rig.publish("sdc/default/events",
