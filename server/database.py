@@ -166,6 +166,12 @@ class SessionDatabase:
         with self._lock:
             return self.conn.execute(sql, params).fetchone()
 
+    @contextlib.contextmanager
+    def reading(self):
+        """``with db.reading() as conn:`` the raw connection, held by this thread for several reads."""
+        with self._lock:
+            yield self.conn
+
     def meta(self) -> dict[str, str]:
         return {r["key"]: r["value"] for r in self.query("SELECT key, value FROM meta")}
 

@@ -4,6 +4,7 @@ Layout of a session directory (see :mod:`server`)::
 
     SESSION_DIR/
       session.sqlite3                       the database (WAL: -wal and -shm files while open)
+      session.lock                          flock'ed by the one process that has the session open
       trials/<PID>/<task>/<NN>_<kind>_a<A>.mcap   one MCAP log per trial attempt
       summaries/trials.csv                  one row per trial attempt (time, segments, edge hits, p)
       summaries/participants.csv            condition, task order, seed, status per participant

@@ -612,14 +612,17 @@ class Session:
         """Rewrite ``summaries/*.csv`` from the database (each atomically: temp file + rename)."""
         with self._lock:
             written = []
-            for rel, text in summary_tables(self.db.conn).items():
+            with self.db.reading() as conn:
+                tables = summary_tables(conn)
+            for rel, text in tables.items():
                 written.append(write_atomic(paths.resolve_relpath(self.directory, rel), text))
             return written
 
     def _summary_of(self, info: TrialInfo, condition: str) -> dict:
         from server.summary import trial_rows
 
-        row = next(r for r in trial_rows(self.db.conn) if r["id"] == info.id)
+        with self.db.reading() as conn:
+            row = next(r for r in trial_rows(conn) if r["id"] == info.id)
         return {"participant": info.participant, "condition": condition, "task": info.task, "number": info.number,
                 "kind": info.kind, "attempt": info.attempt, "state": info.state.value, "time_s": row["time_s"],
                 "elapsed_s": info.elapsed_s, "segments_completed": info.segments_completed,
