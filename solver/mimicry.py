@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
-from scipy.spatial.transform import Rotation
+
 
 from solver.errors import SolverError
+from solver.rotations import quat_to_matrix
 from solver.validation import finite_array, number_in
 
 ROTATION_TOLERANCE = 1e-6
@@ -88,6 +89,13 @@ class MimicryMapping:
         rotation = C @ (R @ R0.T) @ C.T @ T0
         return position, rotation
 
+    def map_trusted(self, hand_position: np.ndarray, hand_rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`map` without input checks, for the control loop: the inputs come from a decoded wire
+        sample (finite position, unit quaternion) and ``quat_to_matrix``, which are valid by construction."""
+        (p0, R0), (t0, T0) = self._poses()
+        C = self.rotation_mocap_to_robot
+        return t0 + self.translation_scale * (C @ (hand_position - p0)), C @ (hand_rotation @ R0.T) @ C.T @ T0
+
     def unmap(self, tool_position, tool_rotation) -> tuple[np.ndarray, np.ndarray]:
         """Hand pose (position (3,) m, rotation (3, 3)) in the mocap frame that maps to this tool pose."""
         (p0, R0), (t0, T0) = self._poses()
@@ -115,7 +123,7 @@ def as_rotation_matrix(name: str, value) -> np.ndarray:
         norm = float(np.linalg.norm(q))
         if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
             raise SolverError(f"{name} as a quaternion [x, y, z, w] must have norm 1; got norm {norm:.6g}")
-        return Rotation.from_quat(q / norm).as_matrix()
+        return quat_to_matrix(q / norm)
     R = finite_array(name, arr, (3, 3))
     defect = float(np.max(np.abs(R.T @ R - np.eye(3))))
     det = float(np.linalg.det(R))

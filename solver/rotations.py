@@ -7,17 +7,34 @@ Conventions (used everywhere in the project):
   of the orientation *relative to the task's reference orientation* ``R_ref``, in the task frame:
   ``R = exp(r) @ R_ref``. So ``r = 0`` keeps the reference (the robot's initial tool orientation).
 
-The log and exp are scipy's (exact near 0 and near pi); the sign continuity is ours: a stream of
-quaternions is flipped into the hemisphere of the previous sample before the log, so that a rotation
-curve never jumps by 2*pi when the sensor flips q to -q.
+The log and exp maps are pinocchio's ``log3`` / ``exp3`` (exact near 0 and near pi, about 1-2 us a
+call: scipy's Rotation costs about 130 us a conversion, too slow for a 1 kHz loop); the sign
+continuity is ours: a stream of quaternions is flipped into the hemisphere of the previous sample
+before the log, so that a rotation curve never jumps by 2*pi when the sensor flips q to -q.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+import pinocchio as pin
 
 from solver.validation import finite_array
+
+
+def quat_to_matrix(q_xyzw) -> np.ndarray:
+    """3x3 rotation matrix of a quaternion ``[x, y, z, w]`` (normalised here)."""
+    x, y, z, w = np.asarray(q_xyzw, dtype=np.float64) / np.linalg.norm(q_xyzw)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def matrix_to_quat(matrix) -> np.ndarray:
+    """Unit quaternion ``[x, y, z, w]`` (w >= 0) of a 3x3 rotation matrix."""
+    q = pin.Quaternion(np.asarray(matrix, dtype=np.float64)).coeffs().copy()
+    return -q if q[3] < 0 else q
 
 
 def quat_log(q_xyzw) -> np.ndarray:
@@ -26,13 +43,13 @@ def quat_log(q_xyzw) -> np.ndarray:
     norm = np.linalg.norm(q)
     if norm < 1e-9:
         raise ValueError(f"quaternion must be non-zero; got {q.tolist()}")
-    return Rotation.from_quat(q / norm).as_rotvec()
+    return pin.log3(quat_to_matrix(q / norm))
 
 
 def quat_exp(rotvec) -> np.ndarray:
-    """Unit quaternion ``[x, y, z, w]`` of the rotation vector ``rotvec`` (rad), with w >= 0 for |r| < pi."""
+    """Unit quaternion ``[x, y, z, w]`` of the rotation vector ``rotvec`` (rad), with w >= 0."""
     r = finite_array("rotation vector", rotvec, (3,))
-    return Rotation.from_rotvec(r).as_quat()
+    return matrix_to_quat(pin.exp3(r))
 
 
 def continuous_quat(q_xyzw, previous_xyzw) -> np.ndarray:
@@ -63,12 +80,12 @@ def rotvec_continuous(rotvec, previous_rotvec) -> np.ndarray:
 
 def matrix_to_rotvec(matrix) -> np.ndarray:
     """Rotation vector (rad) of a 3x3 rotation matrix."""
-    return Rotation.from_matrix(finite_array("rotation matrix", matrix, (3, 3))).as_rotvec()
+    return pin.log3(finite_array("rotation matrix", matrix, (3, 3)))
 
 
 def rotvec_to_matrix(rotvec) -> np.ndarray:
     """3x3 rotation matrix of a rotation vector (rad)."""
-    return Rotation.from_rotvec(finite_array("rotation vector", rotvec, (3,))).as_matrix()
+    return pin.exp3(finite_array("rotation vector", rotvec, (3,)))
 
 
 def pose6_from_pose(position, rotation_matrix, reference_rotation) -> np.ndarray:
@@ -86,7 +103,5 @@ def pose_from_pose6(point6, reference_rotation) -> tuple[np.ndarray, np.ndarray]
 
 def rotation_distance(r_a, r_b) -> float:
     """Geodesic angle (rad, in [0, pi]) between the orientations of two rotation vectors."""
-    rel = Rotation.from_rotvec(np.asarray(r_a, dtype=np.float64)).inv() * Rotation.from_rotvec(
-        np.asarray(r_b, dtype=np.float64)
-    )
-    return float(rel.magnitude())
+    rel = pin.exp3(np.asarray(r_a, dtype=np.float64)).T @ pin.exp3(np.asarray(r_b, dtype=np.float64))
+    return float(np.linalg.norm(pin.log3(rel)))

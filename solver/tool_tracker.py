@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from solver.errors import SolverError
 from solver.robot import ArmModel, IkResult, IkSolver, load_arm_model
@@ -68,8 +69,8 @@ class ToolTracker:
 
     def track(self, command6, dt: float) -> TrackStep:
         """One control tick toward the 6D point ``command6`` over ``dt`` seconds."""
-        p, R = pose_from_pose6(command6, self.reference_rotation)
-        result = self.ik.solve(p, R, self.q, dt)
+        c = np.asarray(command6, dtype=np.float64)
+        result = self.ik.solve(c[:3], pin.exp3(c[3:]) @ self.reference_rotation, self.q, dt)  # R = exp(r) R_ref
         self.q = result.q
-        tool = pose6_from_pose(result.tool_position, result.tool_rotation, self.reference_rotation)
+        tool = np.concatenate([result.tool_position, pin.log3(result.tool_rotation @ self.reference_rotation.T)])
         return TrackStep(self.q.copy(), tool, result)

@@ -3,7 +3,7 @@
     node = SolverNode(transport, keys, study, rig)
     node.start()   # a worker thread; node.close() stops it
 
-- On each hand sample (the worker takes the newest; the transport callback only hands it over):
+- On each hand sample (processed in the transport's callback, serialised by one lock):
   during a trial, mapping -> controller -> task machine -> IK -> ``JointCommand`` (carrying the hand
   sample's ``seq`` and source ``t_ns``, so latency is measured end to end); between trials, the held
   joint angles (the arm stays still and the bridge's watchdog stays quiet).
@@ -21,7 +21,6 @@ Nothing received on the bus can raise out of the node: a bad payload is rejected
 
 from __future__ import annotations
 
-import collections
 import logging
 import threading
 import time
@@ -62,13 +61,11 @@ class SolverNode:
         self.display_period_s = 1.0 / display_rate_hz
         self.model = load_arm_model()
         self.tracker = ToolTracker(self.model, IkSolver(self.model))
+        self._warm_up()
         self.reporter = EventReporter(transport, keys, self.source)
-        self._lock = threading.Lock()
-        self._wake = threading.Event()
+        self._lock = threading.RLock()
         self._stop = threading.Event()
-        self._hand: HandSample | None = None
-        self._controls: collections.deque[TrialControl] = collections.deque(maxlen=256)
-        self._robot_q: np.ndarray | None = None
+        self._closed = False
         self.run: TrialRun | None = None
         self.mode = "waiting_for_robot"  # -> idle, running, resetting, estopped
         self.gripper = 0.0
@@ -79,6 +76,8 @@ class SolverNode:
         self._last_hand_t_ns: int | None = None
         self._last_display = 0.0
         self._reset_target: np.ndarray | None = None
+        self._ideal_for = None
+        self._ideal_samples: np.ndarray | None = None
         self.samples_processed = 0
         self._pub_cmd = transport.declare_publisher(keys.robot_command, **vars(keys.delivery(keys.robot_command)))
         self._pub_state = transport.declare_publisher(keys.solver_state, **vars(keys.delivery(keys.solver_state)))
@@ -91,6 +90,17 @@ class SolverNode:
         self.monitor = LivelinessMonitor(transport, keys, report_source=self.source)
         self._thread: threading.Thread | None = None
 
+    def _warm_up(self) -> None:
+        """Load every compiled kernel now (from numba's cache: ~0.1 s each on first use), not in trial 1's first tick."""
+        for task in self.study.task_names:
+            run = TrialRun(self.study, task, 1, self.study.condition_names[0], ToolTracker(self.model, IkSolver(self.model)),
+                           MimicryMapping(), setting=self.study.model.conditions[self.study.condition_names[0]].schedule[0])
+            for setting in {s.controller: s for c in self.study.model.conditions.values() for s in c.schedule}.values():
+                controller = self.study.controller_factory(setting)(run.machine.curve)
+                controller.update(run.start_pose)
+            run.anchor(np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
+            run.step(np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]), False, self.nominal_dt)
+
     # -- transport callbacks: decode, hand over, never raise -------------------------------------------
     def _on_hand(self, key: str, payload: bytes) -> None:
         try:
@@ -98,9 +108,18 @@ class SolverNode:
         except WireError as exc:
             self.reporter.rejected(key, str(exc))
             return
+        # The tick runs right here, on the transport's thread: a hand-over to another thread costs a
+        # GIL switch (~1 ms at p50 measured), more than the tick itself (~0.3 ms).
         with self._lock:
-            self._hand = sample
-        self._wake.set()
+            if self._closed:
+                return
+            now = time.monotonic()
+            self._last_hand_rx = now
+            try:
+                self._on_sample(sample, now)
+            except Exception:  # noqa: BLE001 - the node must survive anything; the arm then holds
+                log.exception("solver tick failed")
+                self._hold("internal error")
 
     def _on_control(self, key: str, payload: bytes) -> None:
         try:
@@ -109,8 +128,8 @@ class SolverNode:
             self.reporter.rejected(key, str(exc))
             return
         with self._lock:
-            self._controls.append(control)
-        self._wake.set()
+            if not self._closed:
+                self._control(control)
 
     def _on_robot_state(self, key: str, payload: bytes) -> None:
         try:
@@ -118,43 +137,27 @@ class SolverNode:
         except WireError as exc:
             self.reporter.rejected(key, str(exc))
             return
+        if self.mode != "waiting_for_robot":
+            return
         with self._lock:
-            self._robot_q = state.q.copy()
+            if self.mode == "waiting_for_robot":
+                self.tracker.q = np.clip(state.q, self.model.lower, self.model.upper)
+                self.mode = "idle"
+                self.reporter.event("solver.ready", "robot state seen; holding the arm where it is")
 
-    # -- the worker -------------------------------------------------------------------------------------
+    # -- the watchdog thread: notices a silent mocap stream ----------------------------------------------
     def start(self) -> "SolverNode":
-        self._thread = threading.Thread(target=self.loop, name="solver-node", daemon=True)
+        self._thread = threading.Thread(target=self._watch, name="solver-watchdog", daemon=True)
         self._thread.start()
         return self
 
-    def loop(self) -> None:
-        while not self._stop.is_set():
-            self._wake.wait(self.nominal_dt)
-            self._wake.clear()
-            try:
-                self._tick()
-            except Exception:  # noqa: BLE001 - the node must survive anything; the arm then holds
-                log.exception("solver tick failed")
-                self._hold("internal error")
-
-    def _tick(self) -> None:
-        with self._lock:
-            controls = list(self._controls)
-            self._controls.clear()
-            sample, self._hand = self._hand, None
-            robot_q = self._robot_q
-        if self.mode == "waiting_for_robot" and robot_q is not None:
-            self.tracker.q = np.clip(robot_q, self.model.lower, self.model.upper)
-            self.mode = "idle"
-            self.reporter.event("solver.ready", "robot state seen; holding the arm where it is")
-        for control in controls:
-            self._control(control)
-        now = time.monotonic()
-        if sample is not None:
-            self._last_hand_rx = now
-            self._on_sample(sample, now)
-        elif self._last_hand_rx is not None and now - self._last_hand_rx > self.stale_timeout_s:
-            self._hold("mocap stream stale", publish=False)  # nothing to publish on: the bridge's watchdog holds too
+    def _watch(self) -> None:
+        while not self._stop.wait(self.stale_timeout_s / 4):
+            with self._lock:
+                last = self._last_hand_rx
+                if last is not None and time.monotonic() - last > self.stale_timeout_s:
+                    # Nothing to publish on: the Hubo bridge's own watchdog holds the arm as well.
+                    self._hold("mocap stream stale", publish=False)
 
     def _on_sample(self, sample: HandSample, now: float) -> None:
         if self.mode in ("waiting_for_robot", "estopped"):
@@ -215,13 +218,16 @@ class SolverNode:
 
     def _publish_display(self, rs, sample: HandSample, total_s: float) -> None:
         controller = self.run.machine.controller
-        shown = controller.display() if controller is not None else {}
+        particles = getattr(controller, "particles", None)
+        curve_samples = controller.curve_samples() if hasattr(controller, "curve_samples") else None
         curve = self.run.machine.curve
+        if curve is not self._ideal_for:  # the idealized curve changes only with the segment
+            self._ideal_for = curve
+            self._ideal_samples = curve.sample(64) if curve is not None else None
         self.state_seq += 1
         state = SolverState(
             seq=self.state_seq, t_ns=sample.t_ns,
-            particles=shown.get("particles"), curve=shown.get("curve"),
-            ideal=shown.get("idealized", curve.sample(64) if curve is not None else None),
+            particles=particles, curve=curve_samples, ideal=self._ideal_samples,
             projection=rs.step.command, hand=rs.hand6, segment=min(rs.step.segment_index, 2**31 - 1),
             controller_s=rs.controller_s, ik_s=rs.ik_s, total_s=total_s,
         )
@@ -309,7 +315,8 @@ class SolverNode:
     # -- lifecycle ---------------------------------------------------------------------------------------
     def close(self) -> None:
         self._stop.set()
-        self._wake.set()
+        with self._lock:
+            self._closed = True
         if self._thread is not None:
             self._thread.join(timeout=2.0)
         for sub in self._subs:

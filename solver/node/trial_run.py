@@ -11,11 +11,11 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+import pinocchio as pin
 
 from solver import EdgeBand, TaskMachine, TaskStep
 from solver.mimicry import MimicryMapping
-from solver.rotations import pose6_from_pose, pose_from_pose6
+from solver.rotations import pose_from_pose6, quat_to_matrix
 from solver.tool_tracker import ToolTracker
 from studies import Study
 
@@ -66,7 +66,7 @@ class TrialRun:
         from jumping when tracking resumes (a clutch).
         """
         p, R = pose_from_pose6(self._last_u, self.tracker.reference_rotation)
-        self.mapping.start(hand_position, Rotation.from_quat(hand_quat_xyzw).as_matrix(), p, R)
+        self.mapping.start(hand_position, quat_to_matrix(hand_quat_xyzw), p, R)
         self._anchored = True
 
     def unanchor(self) -> None:
@@ -74,9 +74,9 @@ class TrialRun:
         self._anchored = False
 
     def hand6(self, hand_position, hand_quat_xyzw) -> np.ndarray:
-        """The hand sample as a 6D point in the task frame."""
-        p, R = self.mapping.map(hand_position, Rotation.from_quat(hand_quat_xyzw).as_matrix())
-        return pose6_from_pose(p, R, self.tracker.reference_rotation)
+        """The hand sample (already validated on the wire) as a 6D point in the task frame."""
+        p, R = self.mapping.map_trusted(np.asarray(hand_position, dtype=np.float64), quat_to_matrix(hand_quat_xyzw))
+        return np.concatenate([p, pin.log3(R @ self.tracker.reference_rotation.T)])
 
     def step(self, hand_position, hand_quat_xyzw, gripper_closed: bool, dt: float) -> RunStep:
         """One control tick from a valid hand sample; ``dt`` (s) is the control period."""

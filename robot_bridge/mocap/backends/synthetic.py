@@ -17,7 +17,6 @@ import time
 import zlib
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from bus import Event, HandSample, JointState, RigKeys, TrialControl, WireError, now_ns
 from bus.reporter import EventReporter
@@ -26,7 +25,7 @@ from robot_bridge.mocap.backends.backend import MocapBackend
 from robot_bridge.participant import Observation, ParticipantProfile, SimulatedParticipant
 from solver.mimicry import MimicryMapping
 from solver.robot import load_arm_model
-from solver.rotations import pose6_from_pose, pose_from_pose6
+from solver.rotations import matrix_to_quat, pose6_from_pose, pose_from_pose6, quat_to_matrix
 from studies import Study, load_study
 
 HAND_ORIGIN_M = np.array([0.0, 0.0, 1.1])
@@ -121,7 +120,7 @@ class SyntheticParticipantBackend(MocapBackend):
             tool6 = self._tool6 if self._tool6 is not None else start
             # Control starts here: this hand pose maps to the robot's current tool pose.
             p_tool, R_tool = pose_from_pose6(tool6, self.reference_rotation)
-            self.mapping.start(self._hand_position, Rotation.from_quat(self._hand_quat).as_matrix(), p_tool, R_tool)
+            self.mapping.start(self._hand_position, quat_to_matrix(self._hand_quat), p_tool, R_tool)
             self._participant = SimulatedParticipant(specs, tool6, profile, seed=seed, metric=self.study.metric)
             self._t0 = time.monotonic()
             self._segment = 0
@@ -138,7 +137,7 @@ class SyntheticParticipantBackend(MocapBackend):
             p, R = pose_from_pose6(out.hand_pose6, self.reference_rotation)
             hand_p, hand_R = self.mapping.unmap(p, R)
             self._hand_position = hand_p
-            self._hand_quat = Rotation.from_matrix(hand_R).as_quat()
+            self._hand_quat = matrix_to_quat(hand_R)
             if out.gripper_closed != self._gripper_closed:
                 self._gripper_closed = out.gripper_closed
                 press = TrialControl(action="gripper", gripper=1.0 if out.gripper_closed else 0.0, source="mocap/synthetic")
