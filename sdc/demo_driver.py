@@ -57,15 +57,17 @@ class DemoDriver:
                 if not monitor.wait_for(role, name, timeout_s):
                     raise RuntimeError(f"{role}/{name} is not alive on the bus after {timeout_s:.0f} s")
 
-    def run_trial(self, task: str, condition: str, trial: int, seed: int, stop) -> dict:
-        """Reset, start, wait; returns what happened (completed, time s, segments, edge hits)."""
+    def run_trial(self, task: str, condition: str, trial: int, seed: int, stop) -> dict | None:
+        """Reset, start, wait; returns what happened (completed, time s, edge hits), None if stopped."""
         deadline = time.monotonic() + 30.0
         while True:  # the solver refuses a reset until it has seen the arm's state
             self._send(action="reset", task=task)
             got = self._wait({"robot.reset_done", "control.rejected"}, 10.0, stop)
             if got is not None and got.kind == "robot.reset_done":
                 break
-            if time.monotonic() > deadline or stop.is_set():
+            if stop.is_set():
+                return None
+            if time.monotonic() > deadline:
                 raise RuntimeError("the solver did not reset the arm within 30 s" + (f": {got.message}" if got else ""))
             time.sleep(0.3)
         setting = self.study.trial_setting(condition, trial)
@@ -77,6 +79,8 @@ class DemoDriver:
         elapsed = time.monotonic() - t0
         if done is None or done.kind != "trial.completed":
             self._send(action="stop")
+        if stop.is_set():
+            return None
         result = {
             "task": task, "trial": trial, "condition": condition,
             "completed": done is not None and done.kind == "trial.completed",
