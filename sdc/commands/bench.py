@@ -10,21 +10,16 @@ import pkgutil
 import sdc.bench
 
 
-def _sections() -> list:
-    modules = []
-    for info in sorted(pkgutil.iter_modules(sdc.bench.__path__), key=lambda m: m.name):
-        module = importlib.import_module(f"sdc.bench.{info.name}")
-        if hasattr(module, "KEY") and hasattr(module, "run"):
-            modules.append(module)
-    return modules
+def _section_names() -> list[str]:
+    """Module names in sdc/bench/ (each module's KEY is its name), without importing them: ``sdc`` starts fast."""
+    return sorted(info.name for info in pkgutil.iter_modules(sdc.bench.__path__))
 
 
 def register(subparsers) -> argparse.ArgumentParser:
-    sections = _sections()
     parser = subparsers.add_parser(
         "bench",
         help="measure solver, IK and pipeline speed",
-        description="Example: sdc bench --json --only sdc\n\nSections: " + ", ".join(m.KEY for m in sections),
+        description="Example: sdc bench --json --only sdc\n\nSections: " + ", ".join(_section_names()),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object, one key per section")
@@ -35,15 +30,13 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def _run(args) -> int:
-    sections = _sections()
-    known = [m.KEY for m in sections]
+    known = _section_names()
     for key in args.only or []:
         if key not in known:
             raise ValueError(f"unknown bench section {key!r}; known: {', '.join(known)}")
+    sections = [importlib.import_module(f"sdc.bench.{name}") for name in known if not args.only or name in args.only]
     report = {}
     for module in sections:
-        if args.only and module.KEY not in args.only:
-            continue
         result = module.run(quick=args.quick)
         report[module.KEY] = result
         if not args.json:

@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 
-from studies import load_study
-
 
 def register(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
@@ -28,6 +26,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 def _run(args) -> int:
     from sdc.simulation import simulate_trial
+    from studies import load_study
 
     study = load_study(args.study)
     summary = simulate_trial(args.task, args.condition, args.trial, args.seed, study=study, skill=args.skill, arm=not args.no_arm)
