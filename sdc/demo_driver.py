@@ -1,6 +1,6 @@
 """A headless experimenter: runs a condition's trials on the rig over the bus and prints what happened.
 
-Until the session server drives the rig, this is what ``sdc demo --headless`` runs: per trial, reset
+``sdc demo --headless`` runs this (``sdc demo`` without it serves the console instead): per trial, reset
 the arm to the task's start, start the trial, wait for ``trial.completed`` (or the study's time
 limit, then stop it), print one line.
 """
@@ -13,6 +13,16 @@ import time
 from bus import Event, RigKeys, TrialControl, WireError
 from bus.transport import Transport
 from studies import Study
+
+
+def wait_for_rig(transport: Transport, keys: RigKeys, timeout_s: float = 30.0) -> None:
+    """Wait until the solver, the Hubo bridge and the mocap bridge are alive on the bus (RuntimeError if not)."""
+    from bus.liveliness import LivelinessMonitor
+
+    with LivelinessMonitor(transport, keys) as monitor:
+        for role, name in (("solver", "main"), ("hubo", "arm"), ("mocap", "hand")):
+            if not monitor.wait_for(role, name, timeout_s):
+                raise RuntimeError(f"{role}/{name} is not alive on the bus after {timeout_s:.0f} s")
 
 
 class DemoDriver:
@@ -50,12 +60,7 @@ class DemoDriver:
 
     def wait_for_rig(self, timeout_s: float = 30.0) -> None:
         """Wait until the solver, the Hubo bridge and the mocap bridge are alive on the bus."""
-        from bus.liveliness import LivelinessMonitor
-
-        with LivelinessMonitor(self.transport, self.keys) as monitor:
-            for role, name in (("solver", "main"), ("hubo", "arm"), ("mocap", "hand")):
-                if not monitor.wait_for(role, name, timeout_s):
-                    raise RuntimeError(f"{role}/{name} is not alive on the bus after {timeout_s:.0f} s")
+        wait_for_rig(self.transport, self.keys, timeout_s)
 
     def run_trial(self, task: str, condition: str, trial: int, seed: int, stop) -> dict | None:
         """Reset, start, wait; returns what happened (completed, time s, edge hits), None if stopped."""

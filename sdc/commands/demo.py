@@ -11,21 +11,29 @@ import threading
 def register(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "demo",
-        help="start the simulated rig (participant, solver, Hubo) and run trials",
+        help="the simulated rig (participant, solver, Hubo) with the console in the browser",
         description=(
-            "Example: sdc demo --headless --task stirring --condition sdc --trials 1,2\n\n"
+            "Example: sdc demo            (then open http://127.0.0.1:8080)\n"
+            "         sdc demo --headless --task stirring --condition sdc --trials 1,2\n\n"
             "Starts `sdc hubo --backend sim`, `sdc mocap --backend synthetic` and `sdc solver` as separate\n"
-            "processes on loopback, then runs the condition's trials. Ctrl-C stops everything; no process stays."
+            "processes on loopback, then serves the experimenter console (session server inside, data in\n"
+            "--data) at http://127.0.0.1:PORT and the participant's countdown view at PORT+1. Register a\n"
+            "participant, press Start: the simulated participant moves when the countdown ends.\n"
+            "--headless runs the condition's trials without a console and prints them.\n"
+            "Ctrl-C stops everything; no process stays."
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    from sdc.commands.console import add_console_arguments
+
     parser.add_argument("--headless", action="store_true", help="no console: run the trials and print them")
-    parser.add_argument("--task", default="toy_on_peg", help="task (default toy_on_peg)")
-    parser.add_argument("--condition", default="sdc", help="condition (default sdc)")
-    parser.add_argument("--trials", default="1,2,3,4,5,6", help="comma-separated trial numbers (default all six)")
+    parser.add_argument("--task", default="toy_on_peg", help="--headless: task (default toy_on_peg)")
+    parser.add_argument("--condition", default="sdc", help="--headless: condition (default sdc)")
+    parser.add_argument("--trials", default="1,2,3,4,5,6", help="--headless: comma-separated trial numbers (default all six)")
     parser.add_argument("--seed", type=int, default=1, help="simulated participant's seed")
     parser.add_argument("--zenoh-port", type=int, default=7447, help="loopback rendezvous port (default 7447)")
     parser.add_argument("--study", default="paper_hri2018", help="study name or file")
+    add_console_arguments(parser, data_default="data/demo-session")
     parser.set_defaults(func=_run)
     return parser
 
@@ -50,6 +58,8 @@ def _run(args) -> int:
     from studies import load_study
 
     study = load_study(args.study)
+    if not args.headless:
+        return _run_console(args)
     study.task(args.task)
     study.trial_setting(args.condition, 1)
     trials = _parse_trials(args.trials, study.model.trials_per_task)
@@ -72,13 +82,48 @@ def _run(args) -> int:
                     if stop.is_set() or sup.failed():
                         break
                     driver.run_trial(args.task, args.condition, trial, args.seed, stop)
-                if not args.headless and not stop.is_set():
-                    print("the console arrives with the console issue; the rig keeps running until Ctrl-C", file=sys.stderr)
-                    stop.wait()
             finally:
                 driver.close()
         failed = sup.failed()
     if failed:
+        for child in failed:
+            print(f"{child.name} stopped unexpectedly (exit {child.process.returncode}):", file=sys.stderr)
+            print("\n".join(child.lines[-10:]), file=sys.stderr)
+        return 1
+    return 0
+
+
+def _run_console(args) -> int:
+    """The rig as child processes, the console (with the session server) in this process."""
+    from bus import RigKeys, load_rig_config
+    from bus.rig_config import with_overrides
+    from bus.zenoh_transport import ZenohTransport
+    from console import ConsoleApp
+    from sdc.commands.console import announce, console_config
+    from sdc.demo_driver import wait_for_rig
+    from sdc.supervisor import Supervisor
+
+    config = console_config(args)
+    port = ["--zenoh-port", str(args.zenoh_port)]
+    stop = threading.Event()
+    signal.signal(signal.SIGINT, lambda *a: stop.set())
+    signal.signal(signal.SIGTERM, lambda *a: stop.set())
+    rig = with_overrides(load_rig_config(), zenoh={"port": args.zenoh_port})
+    with Supervisor() as sup, ZenohTransport.from_rig(rig) as transport:
+        # The console first: a port in use or a locked session fails before any rig process starts.
+        with ConsoleApp.open(args.data, transport, RigKeys(rig.name), config, study=args.study,
+                             practice=args.practice) as app:
+            sup.start("hubo", "hubo", "--backend", "sim", *port)
+            sup.start("solver", "solver", "--study", args.study, *port)
+            sup.start("mocap", "mocap", "--backend", "synthetic", *port)
+            sup.wait_ready()
+            wait_for_rig(transport, RigKeys(rig.name))
+            announce(app, headline="sdc demo: ready")
+            while not stop.wait(0.5):
+                if sup.failed():
+                    break
+    failed = sup.failed()
+    if failed and not stop.is_set():
         for child in failed:
             print(f"{child.name} stopped unexpectedly (exit {child.process.returncode}):", file=sys.stderr)
             print("\n".join(child.lines[-10:]), file=sys.stderr)

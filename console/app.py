@@ -1,0 +1,84 @@
+"""Running the console with its session server in one process (``sdc console`` and ``sdc demo``).
+
+    with ConsoleApp.open("data/demo-session", transport, keys, ConsoleConfig(port=8080)) as app:
+        print(app.url)
+        stop.wait()
+
+The session directory is opened (resumed: a trial that was running when a previous process died is
+marked interrupted and offered again) or created with the study. The session publishes trial
+control on the bus and records every stream per trial; its ticker applies the countdown's end and
+the time limit even when no browser is open.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from bus import RigKeys
+from bus.transport import Transport
+from server import Session
+
+from console.config import ConsoleConfig
+from console.console import Console
+from console.rig_link import RigLink
+
+log = logging.getLogger("console.app")
+
+
+class ConsoleApp:
+    """A session, a rig link and a console, closed together (newest first)."""
+
+    def __init__(self, session: Session, link: RigLink | None, console: Console) -> None:
+        self.session = session
+        self.link = link
+        self.console = console
+
+    @classmethod
+    def open(cls, data_dir: str | Path, transport: Transport | None, keys: RigKeys | None, config: ConsoleConfig, *,
+             study: str = "paper_hri2018", seed: int | None = None, practice: str = "per_task") -> "ConsoleApp":
+        rig = keys.rig if keys is not None else "default"
+        session = Session.open_or_create(data_dir, study, transport=transport, source="server/console", seed=seed,
+                                         practice=practice, rig=rig)
+        link = console = None
+        try:
+            session.start_ticker(0.02)
+            link = RigLink(transport, keys or RigKeys(rig)) if transport is not None else None
+            console = Console(session, link, config).start()
+        except BaseException:
+            if link is not None:
+                link.close()
+            session.close()
+            raise
+        for info in session.recovered:
+            log.warning("resumed: %s of %s was interrupted; it is offered again", info.label, info.participant)
+        return cls(session, link, console)
+
+    @property
+    def url(self) -> str:
+        host = self.console.config.host
+        shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
+        return f"http://{shown}:{self.console.port}"
+
+    @property
+    def participant_url(self) -> str | None:
+        view = self.console.participant_view
+        if view is None:
+            return None
+        host = self.console.config.host
+        shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
+        return f"http://{shown}:{view.port}"
+
+    def close(self) -> None:
+        try:
+            self.console.close()
+        finally:
+            if self.link is not None:
+                self.link.close()
+            self.session.close()
+
+    def __enter__(self) -> "ConsoleApp":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,260 @@
+"""The experimenter console: a viser page over a :class:`server.Session` and the rig's bus.
+
+    console = Console(session, link, ConsoleConfig(port=8080)).start()   # serves http://127.0.0.1:8080
+    ...
+    console.close()
+
+Layout: the big readout (countdown, then the running clock) and the E-STOP at the top, always
+visible; below, tabs: Participant, Trial (start, stop, abort, gripper, marks, notes, the list of
+trials), Health, Questionnaire, Export. The 3D scene shows the arm moving from ``robot/state``, the
+task's objects and idealized curves, and the solver's curve, particles, hand and projected goal
+from ``solver/state``. A second viser server (port + 1) is the participant's view. The console has
+no study logic: every decision is the session server's; the console only shows and asks.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+import viser
+
+from bus.wire.joint_state import HoldReason
+from server import Session, TrialState
+
+from console.config import ConsoleConfig
+from console.context import ConsoleContext, error_html, guarded
+from console.display_text import Display, clock_text, countdown_number
+from console.errors import ConsoleError
+from console.panels import (ExportPanel, HealthPanel, ParticipantPanel, QuestionnairePanel, TrialControlPanel,
+                            TrialListPanel)
+from console.participant_view import ParticipantView
+from console.rig_link import RigLink
+from console.robot_view import RobotView
+from console.solver_view import SolverView
+from console.speech import Speaker
+from console.stream_stats import StreamStats
+from console.task_scene import TaskScene
+
+log = logging.getLogger("console")
+
+DISPLAY_ID = "sdc-console-display"
+ESTOP_ID = "sdc-estop-status"
+SOLVER_STALE_S = 0.5
+"""Solver state older than this (s) is hidden from the scene (no trial runs)."""
+SLOW_PANEL_PERIOD_S = 0.5
+"""Refresh period (s) of the participant, trial list, health and questionnaire panels."""
+
+
+class Console:
+    """See the module docstring."""
+
+    def __init__(self, session: Session, link: RigLink | None, config: ConsoleConfig = ConsoleConfig()) -> None:
+        self.config = config
+        self.session = session
+        self.server = _serve(config.host, config.port, "SDC console")
+        self.participant_view: ParticipantView | None = None
+        try:
+            if config.participant_view_port is not None:
+                self.participant_view = ParticipantView(config.host, config.participant_view_port)
+                if self.participant_view.port != config.participant_view_port:
+                    raise ConsoleError(f"port {config.participant_view_port} (participant view) is in use; "
+                                       "pick another with --port (the participant view uses port + 1)")
+            self.speaker = Speaker(config.speech, browser_clients=self._speech_clients)
+        except BaseException:
+            self.close()
+            raise
+        self.ctx = ConsoleContext(session, link, self.speaker, config)
+        self.link = link
+        self.scene_stats = StreamStats(window_s=2.0)
+        self._build_scene()
+        self._build_gui()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._spoken: tuple[int, object] | None = None
+        self._display: Display | None = None
+        self._last_slow = 0.0
+
+    # -- building --------------------------------------------------------------------------------------
+    def _build_scene(self) -> None:
+        scene = self.server.scene
+        self.server.initial_camera.position = (1.35, -1.35, 0.45)
+        self.server.initial_camera.look_at = (0.35, -0.22, -0.12)
+        self.server.initial_camera.up = (0.0, 0.0, 1.0)
+        scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, section_size=0.5, position=(0.3, -0.2, -0.36))
+        self.robot_view = RobotView(scene)
+        self.task_scene = TaskScene(scene, self.session.study)
+        self.solver_view = SolverView(scene)
+        self.task_scene.show(self._scene_task())
+
+    def _build_gui(self) -> None:
+        gui = self.server.gui
+        gui.configure_theme(control_width="large", show_share_button=False, brand_color=(28, 126, 214))
+        ctx = self.ctx
+        self.readout = gui.add_html(Display("idle", "-:--").html(size_px=64, element_id=DISPLAY_ID))
+        self.estop = gui.add_button("E-STOP", color="red", icon="hand-stop",
+                                    hint="emergency stop: the arm holds until you release it; the trial ends")
+        self.release = gui.add_button("Release E-STOP", visible=False, hint="after checking the rig: lets the arm move again")
+        self.estop_status = gui.add_html(error_html(None, ESTOP_ID))
+        self.estop.on_click(lambda event: guarded(self.estop_status, ESTOP_ID, self._estop))
+        self.release.on_click(lambda event: guarded(self.estop_status, ESTOP_ID, self._release))
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Participant", icon="user"):
+            self.participants = ParticipantPanel(gui, ctx)
+        with tabs.add_tab("Trial", icon="player-play"):
+            self.trial_control = TrialControlPanel(gui, ctx)
+            self.trial_list = TrialListPanel(gui, ctx)
+        with tabs.add_tab("Health", icon="heart-rate-monitor"):
+            self.health = HealthPanel(gui, ctx, scene_rate=self.scene_stats.rate_hz)
+        with tabs.add_tab("Questionnaire", icon="list-check"):
+            self.questionnaire = QuestionnairePanel(gui, ctx)
+        with tabs.add_tab("Export", icon="download"):
+            self.export = ExportPanel(gui, ctx)
+            gui.add_markdown(f"Session directory: `{self.session.directory}`  \nSpeech: {self.speaker.describe()}"
+                             + ("" if self.participant_view is None else
+                                f"  \nParticipant view: port {self.participant_view.port}"))
+
+    # -- e-stop ------------------------------------------------------------------------------------------
+    def _estop(self) -> None:
+        with self.ctx.lock:
+            self.ctx.estop_latched = True
+        self.session.estop("experimenter E-STOP")
+        self.estop_status.content = error_html("E-STOP latched: the arm holds. Check the rig, then release.", ESTOP_ID)
+
+    def _release(self) -> None:
+        self.session.reset_estop()
+        with self.ctx.lock:
+            self.ctx.estop_latched = False
+
+    # -- the loop --------------------------------------------------------------------------------------------
+    def start(self) -> "Console":
+        """Redraw the scene and the panels on a worker thread until :meth:`close`."""
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._run, name="console loop", daemon=True)
+            self._thread.start()
+        return self
+
+    def _run(self) -> None:
+        period = 1.0 / self.config.scene_rate_hz
+        panel_period = 1.0 / self.config.panel_rate_hz
+        next_panel = 0.0
+        while not self._stop.is_set():
+            t0 = time.monotonic()
+            try:
+                self.step_scene()
+                if t0 >= next_panel:
+                    next_panel = t0 + panel_period
+                    self.step_panels()
+            except Exception:  # noqa: BLE001 - the loop must survive a bad frame; the next one retries
+                log.exception("console frame failed")
+            self._stop.wait(max(0.0, period - (time.monotonic() - t0)))
+
+    def step_scene(self) -> None:
+        """One scene frame: the arm, the solver state, the task shown."""
+        link = self.link
+        with self.server.atomic():
+            if link is not None and link.robot is not None:
+                robot = link.robot
+                self.robot_view.update(robot.q, robot.gripper)
+                self.scene_stats.record()
+                if robot.hold_reason == HoldReason.ESTOP and not self.ctx.estop_latched:
+                    with self.ctx.lock:
+                        self.ctx.estop_latched = True
+            solver = None if link is None else link.solver
+            age = None if link is None else link.stats["solver/state"].age_s()
+            self.solver_view.update(solver if age is not None and age < SOLVER_STALE_S else None)
+            self.task_scene.show(self._scene_task())
+
+    def step_panels(self) -> None:
+        """The readout and speech (every call), the other panels every :data:`SLOW_PANEL_PERIOD_S`."""
+        display = self.current_display()
+        if display != self._display:
+            self._display = display
+            self.readout.content = display.html(size_px=64, element_id=DISPLAY_ID)
+        if self.participant_view is not None:
+            self.participant_view.show(display)
+        self._speak(display)
+        self.trial_control.refresh()
+        self.release.visible = self.ctx.estop_latched
+        now = time.monotonic()
+        if now - self._last_slow >= SLOW_PANEL_PERIOD_S:
+            self._last_slow = now
+            self.participants.refresh()
+            self.trial_list.refresh()
+            self.health.refresh()
+            self.questionnaire.refresh()
+
+    def current_display(self) -> Display:
+        """What the big readout shows now (countdown number, running clock, the last result, or idle)."""
+        session, ctx = self.session, self.ctx
+        active = session.active_trial
+        if active is not None and active.state == TrialState.COUNTDOWN:
+            return Display("countdown", str(countdown_number(session.countdown_remaining())), active.label, active.id)
+        if active is not None and active.state == TrialState.RUNNING:
+            return Display("running", clock_text(session.elapsed()), f"{active.label} · limit {clock_text(active.time_limit_s)}",
+                           active.id)
+        if ctx.preparing:
+            return Display("idle", "Get ready", ctx.preparing)
+        if ctx.last_trial_id is not None:
+            info = session.trial(ctx.last_trial_id)
+            return Display("ended", clock_text(info.elapsed_s), f"{info.label}: {info.state.value.replace('_', ' ')}", info.id)
+        return Display("idle", "-:--", "no trial running")
+
+    def _speak(self, display: Display) -> None:
+        """Say each countdown number once, and "Go" when that countdown gives control."""
+        key = (display.trial_id, display.phase, display.big if display.phase == "countdown" else "")
+        previous, self._spoken = self._spoken, key
+        if key == previous:
+            return
+        if display.phase == "countdown":
+            self.speaker.say(display.big)
+        elif display.phase == "running" and previous is not None and previous[:2] == (display.trial_id, "countdown"):
+            self.speaker.say("Go")
+
+    # -- helpers ---------------------------------------------------------------------------------------------
+    def _scene_task(self) -> str | None:
+        session = self.session
+        active = session.active_trial
+        if active is not None:
+            return active.task
+        if self.ctx.selected is not None:
+            slot = session.next_slot(self.ctx.selected)
+            if slot is not None:
+                return slot.task
+        return session.study.task_names[0]
+
+    def _speech_clients(self):
+        if self.participant_view is not None:
+            clients = self.participant_view.clients()
+            if clients:
+                return clients
+        return list(self.server.get_clients().values())
+
+    @property
+    def port(self) -> int:
+        return self.server.get_port()
+
+    def close(self) -> None:
+        """Stop the loop and both servers (the session stays open: its owner closes it)."""
+        stop = getattr(self, "_stop", None)
+        if stop is not None:
+            stop.set()
+        thread = getattr(self, "_thread", None)
+        if thread is not None and thread is not threading.current_thread():
+            thread.join(timeout=5.0)
+        speaker = getattr(self, "speaker", None)
+        if speaker is not None:
+            speaker.close()
+        if self.participant_view is not None:
+            self.participant_view.close()
+        self.server.stop()
+
+
+def _serve(host: str, port: int, label: str) -> viser.ViserServer:
+    server = viser.ViserServer(host=host, port=port, label=label, verbose=False)
+    if server.get_port() != port:
+        actual = server.get_port()
+        server.stop()
+        raise ConsoleError(f"port {port} is in use (viser would have moved to {actual}); pick another with --port")
+    return server

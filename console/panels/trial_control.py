@@ -1,0 +1,110 @@
+"""Start the next trial (robot to its start, then the 5 s countdown), stop, abort, gripper, marks and notes.
+
+The E-STOP lives in the console's header (always visible); this panel holds the rest. Starting runs
+in a worker thread: the rig moves the arm to the task's start (``robot.reset_done``), then the session
+server begins the countdown and, at its end, gives the participant control.
+"""
+
+from __future__ import annotations
+
+import threading
+
+from server import TrialState
+
+from console.context import ConsoleContext, error_html, guarded
+from console.errors import ConsoleError
+
+STATUS_ID = "sdc-trial-error"
+
+
+class TrialControlPanel:
+    """Buttons that drive the session's trial state machine."""
+
+    def __init__(self, gui, ctx: ConsoleContext) -> None:
+        self.ctx = ctx
+        self.start = gui.add_button("Start next trial", color="green", hint="moves the robot to the task's start, then counts down from 5")
+        self.stop = gui.add_button("Stop (completed)", hint="end the running trial with its time and segments as they are")
+        self.abort = gui.add_button("Abort (repeat later)", color="orange", hint="end it without a result; the same trial is offered again")
+        self.status = gui.add_html(error_html(None, STATUS_ID))
+        self.gripper = gui.add_button_group("Gripper", ["Open", "Close"])
+        self.mark_segment = gui.add_button("Mark segment complete", hint="a segment the rig could not detect")
+        self.mark_edge = gui.add_button("Mark edge hit", hint="stirring: the spoon touched the pan")
+        self.note = gui.add_text("Note", initial_value="", hint="free text, stored with the trial (or the participant)")
+        self.add_note = gui.add_button("Add note")
+        self._starting = threading.Lock()
+        self._label = None
+        self.start.on_click(lambda event: self._begin_start())
+        self.stop.on_click(lambda event: guarded(self.status, STATUS_ID, ctx.session.stop, "experimenter"))
+        self.abort.on_click(lambda event: guarded(self.status, STATUS_ID, ctx.session.abort, "experimenter"))
+        self.gripper.on_click(lambda event: guarded(self.status, STATUS_ID, self._gripper, event.target.value))
+        self.mark_segment.on_click(lambda event: guarded(self.status, STATUS_ID, ctx.session.mark_segment))
+        self.mark_edge.on_click(lambda event: guarded(self.status, STATUS_ID, ctx.session.mark_edge_hit))
+        self.add_note.on_click(lambda event: guarded(self.status, STATUS_ID, self._note))
+
+    # -- actions ---------------------------------------------------------------------------------------
+    def _gripper(self, which: str) -> None:
+        if self.ctx.link is None:
+            raise ConsoleError("no rig link: the gripper cannot be moved")
+        self.ctx.link.gripper(1.0 if which == "Close" else 0.0)
+
+    def _note(self) -> None:
+        self.ctx.session.add_note(self.note.value, self.ctx.selected)
+        self.note.value = ""
+
+    def _begin_start(self) -> None:
+        if not self._starting.acquire(blocking=False):
+            self.status.content = error_html("a trial is already being started", STATUS_ID)
+            return
+        threading.Thread(target=self._start_worker, daemon=True, name="console start").start()
+
+    def _start_worker(self) -> None:
+        try:
+            guarded(self.status, STATUS_ID, self._start_next)
+        finally:
+            with self.ctx.lock:
+                self.ctx.preparing = None
+            self._starting.release()
+
+    def _start_next(self) -> None:
+        ctx, session = self.ctx, self.ctx.session
+        pid = ctx.selected
+        if pid is None:
+            raise ConsoleError("register or pick a participant first")
+        if ctx.estop_latched:
+            raise ConsoleError("the E-STOP is latched: check the rig, then press 'Release E-STOP'")
+        active = session.active_trial
+        if active is not None:
+            raise ConsoleError(f"{active.label} ({active.participant}) is {active.state.value}; stop or abort it first")
+        slot = session.next_slot(pid)
+        if slot is None:
+            raise ConsoleError(f"{pid} has done every trial: the questionnaire is next")
+        if ctx.link is not None:
+            with ctx.lock:
+                ctx.preparing = f"moving the robot to the start of {session.study.task(slot.task).title}"
+            ctx.link.reset_robot(slot.task, ctx.config.reset_timeout_s)
+        info = session.start(pid, slot.task, slot.number)
+        with ctx.lock:
+            ctx.last_trial_id = info.id
+
+    # -- refresh -------------------------------------------------------------------------------------------
+    def refresh(self) -> None:
+        """Label the start button with what it starts; enable what applies now."""
+        ctx, session = self.ctx, self.ctx.session
+        active = session.active_trial
+        slot = session.next_slot(ctx.selected) if ctx.selected else None
+        if slot is None:
+            label = "Start next trial" if ctx.selected is None else "All trials done"
+        else:
+            label = f"Start {slot.label}"
+        running = active is not None and active.state == TrialState.RUNNING
+        state = (label, active is None and slot is not None and ctx.preparing is None and not ctx.estop_latched,
+                 running, active is not None, running)
+        if state == self._label:
+            return
+        self._label = state
+        self.start.label = label
+        self.start.disabled = not state[1]
+        self.stop.disabled = not state[2]
+        self.abort.disabled = not state[3]
+        self.mark_segment.disabled = not state[4]
+        self.mark_edge.disabled = not state[4]

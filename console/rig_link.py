@@ -1,0 +1,153 @@
+"""The console's window on the rig: the latest robot and solver state, stream health, events, liveliness.
+
+    link = RigLink(transport, keys)
+    link.robot, link.solver            # latest JointState / SolverState (None before the first)
+    link.stats["robot/state"].rate_hz()
+    link.reset_robot("stirring", timeout_s=20)   # trial/control reset, waits for robot.reset_done
+    link.gripper(1.0)                            # trial/control gripper (0 open .. 1 closed)
+
+Everything arriving from the bus is decoded in the transport's callback; a bad payload is counted
+(``StreamStats.rejected``), never raised. It does not run trials: the session server does.
+"""
+
+from __future__ import annotations
+
+import collections
+import threading
+import time
+
+from bus import Event, HandSample, JointState, RigKeys, SolverState, TrialControl, WireError, now_ns
+from bus.liveliness import LivelinessMonitor
+from bus.transport import Transport
+
+from console.errors import ConsoleError
+from console.stream_stats import StreamStats
+
+EXPECTED_NODES = (("hubo", "arm"), ("solver", "main"), ("mocap", "hand"))
+"""The rig's processes the health panel expects to see alive (role, name)."""
+STREAMS = ("mocap/hand", "robot/state", "solver/state")
+
+
+class RigLink:
+    """Subscriptions and trial-control helpers (see the module docstring)."""
+
+    def __init__(self, transport: Transport, keys: RigKeys, *, source: str = "console/main", max_events: int = 200) -> None:
+        self.transport = transport
+        self.keys = keys
+        self.source = source
+        self.robot: JointState | None = None
+        self.solver: SolverState | None = None
+        self.stats: dict[str, StreamStats] = {name: StreamStats() for name in (*STREAMS, "events")}
+        self.events: collections.deque[Event] = collections.deque(maxlen=max_events)
+        """The latest events of every process, oldest first."""
+        self.alarms: collections.deque[Event] = collections.deque(maxlen=50)
+        """Warning and error events, oldest first."""
+        self._cond = threading.Condition()
+        self._event_seq = 0
+        self._subs = [
+            transport.subscribe(keys.robot_state, self._decoder("robot/state", JointState, "robot")),
+            transport.subscribe(keys.solver_state, self._decoder("solver/state", SolverState, "solver")),
+            transport.subscribe(keys.mocap_hand, self._decoder("mocap/hand", HandSample, None)),
+            transport.subscribe(keys.events, self._on_event),
+        ]
+        self.monitor = LivelinessMonitor(transport, keys)
+
+    # -- callbacks (transport threads) ---------------------------------------------------------------
+    def _decoder(self, stream: str, cls, attr: str | None):
+        stats = self.stats[stream]
+
+        def callback(key: str, payload: bytes) -> None:
+            try:
+                value = cls.from_bytes(payload)
+            except (WireError, ValueError, TypeError):
+                stats.reject()
+                return
+            stats.record(max(now_ns() - value.t_ns, 0) / 1e9)
+            if attr is not None:
+                setattr(self, attr, value)
+
+        return callback
+
+    def _on_event(self, key: str, payload: bytes) -> None:
+        try:
+            event = Event.from_bytes(payload)
+        except (WireError, ValueError, TypeError):
+            self.stats["events"].reject()
+            return
+        self.stats["events"].record(max(now_ns() - event.t_ns, 0) / 1e9)
+        with self._cond:
+            self.events.append(event)
+            self._event_seq += 1
+            if event.level in ("warning", "error"):
+                self.alarms.append(event)
+            self._cond.notify_all()
+
+    # -- queries ---------------------------------------------------------------------------------------
+    def alive(self) -> set[tuple[str, str]]:
+        """Nodes alive on the rig now."""
+        return set(self.monitor.alive)
+
+    def missing(self) -> list[str]:
+        """Expected rig processes not alive now, as ``role/name``."""
+        alive = self.monitor.alive
+        return [f"{r}/{n}" for r, n in EXPECTED_NODES if (r, n) not in alive]
+
+    def wait_event(self, kinds: set[str], timeout_s: float, *, after: int | None = None) -> Event | None:
+        """The first event of one of ``kinds`` arriving after event number ``after`` (default: now); None on timeout."""
+        deadline = time.monotonic() + timeout_s
+        with self._cond:
+            seen = self._event_seq if after is None else after
+            while True:
+                new = self._event_seq - seen
+                if new > 0:
+                    recent = list(self.events)[-min(new, len(self.events)):]
+                    for event in recent:
+                        if event.kind in kinds:
+                            return event
+                    seen = self._event_seq
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return None
+                self._cond.wait(left)
+
+    # -- trial control that the session server does not send --------------------------------------------
+    def _send(self, **fields) -> None:
+        try:
+            message = TrialControl(source=self.source, **fields)
+        except ValueError as exc:
+            raise ConsoleError(f"bad trial control {fields}: {exc}") from None
+        self.transport.publish(self.keys.trial_control, message.to_bytes())
+
+    def gripper(self, closure: float) -> None:
+        """Open (0) or close (1) the gripper, as the participant's button would."""
+        if not isinstance(closure, (int, float)) or not 0.0 <= float(closure) <= 1.0:
+            raise ConsoleError(f"gripper closure must be in [0, 1] (0 open, 1 closed); got {closure!r}")
+        self._send(action="gripper", gripper=float(closure))
+
+    def reset_robot(self, task: str, timeout_s: float = 20.0) -> None:
+        """Move the arm to ``task``'s start configuration; returns when the solver reports it done.
+
+        Raises ConsoleError when the solver refuses it or does not answer within ``timeout_s`` (s).
+        """
+        if ("solver", "main") not in self.monitor.alive:
+            raise ConsoleError("the solver (solver/main) is not alive on the bus: start the rig first (sdc demo starts it)")
+        with self._cond:
+            mark = self._event_seq
+        self._send(action="reset", task=task)
+        got = self.wait_event({"robot.reset_done", "control.rejected"}, timeout_s, after=mark)
+        if got is None:
+            raise ConsoleError(f"the robot did not reach the start of {task} within {timeout_s:.0f} s")
+        if got.kind == "control.rejected":
+            raise ConsoleError(f"the solver refused the reset: {got.message}")
+
+    def close(self) -> None:
+        for sub in self._subs:
+            try:
+                sub.close()
+            except Exception:  # noqa: BLE001 - the transport may be closing already
+                pass
+        self._subs = []
+        try:
+            self.monitor.close()
+        except Exception:  # noqa: BLE001
+            pass

@@ -1,0 +1,79 @@
+"""``sdc console``: the experimenter console and its session server, against a rig already running."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_console_arguments(parser, *, data_default: str) -> None:
+    """The options ``sdc console`` and ``sdc demo`` share."""
+    group = parser.add_argument_group("console")
+    group.add_argument("--port", type=int, default=8080, help="console port (default 8080; the participant view uses port + 1)")
+    group.add_argument("--participant-port", type=int, default=None, metavar="PORT",
+                       help="participant view port (default port + 1; 0 = no participant view)")
+    group.add_argument("--host", default="127.0.0.1",
+                       help="interface to bind (default 127.0.0.1; anything else is reachable by others: viser has no authentication)")
+    group.add_argument("--data", default=data_default, metavar="DIR",
+                       help=f"session directory, resumed if it holds a session (default {data_default})")
+    group.add_argument("--speech", default="auto", choices=("auto", "espeak", "browser", "off"),
+                       help="countdown speech (default auto: espeak-ng if installed, else the browser)")
+    group.add_argument("--practice", default="per_task", choices=("per_task", "once", "none"),
+                       help="practice phase for a new session: before every task (default), once, or none")
+
+
+def console_config(args):
+    """The ConsoleConfig of the parsed options; prints the exposure warning for a non-loopback host."""
+    import sys
+
+    from console import ConsoleConfig, exposure_warning
+
+    config = ConsoleConfig(host=args.host, port=args.port, participant_port=args.participant_port, speech=args.speech)
+    warning = exposure_warning(config)
+    if warning:
+        print(warning, file=sys.stderr, flush=True)
+    return config
+
+
+def announce(app, *, headline: str) -> None:
+    import sys
+
+    print(f"{headline}: console at {app.url}" + (f", participant view at {app.participant_url}" if app.participant_url else "")
+          + f", session {app.session.directory}, speech: {app.console.speaker.describe()}", file=sys.stderr, flush=True)
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    from bus.process import add_bus_arguments
+
+    parser = subparsers.add_parser(
+        "console",
+        help="serve the experimenter console (session server inside) for a running rig",
+        description=(
+            "Example: sdc console --data data/pilot-1 --port 8080\n\n"
+            "Opens (or creates) the session in --data, joins the rig's bus and serves the console at\n"
+            "http://127.0.0.1:PORT and the participant's countdown view at PORT+1. Start the rig first\n"
+            "(sdc hubo, sdc mocap, sdc solver; or use sdc demo for everything simulated). Ctrl-C stops it."
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--study", default="paper_hri2018", help="study for a new session (name or file)")
+    add_console_arguments(parser, data_default="data/session")
+    add_bus_arguments(parser)
+    parser.set_defaults(func=_run)
+    return parser
+
+
+def _run(args) -> int:
+    from bus import RigKeys
+    from bus.process import rig_from_args, stop_on_signals
+    from bus.zenoh_transport import ZenohTransport
+    from console import ConsoleApp
+
+    config = console_config(args)
+    rig = rig_from_args(args)
+    stop = stop_on_signals()
+    with ZenohTransport.from_rig(rig) as transport:
+        with ConsoleApp.open(args.data, transport, RigKeys(rig.name), config, study=args.study,
+                             practice=args.practice) as app:
+            announce(app, headline="sdc console: ready")
+            stop.wait()
+    return 0
