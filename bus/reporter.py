@@ -12,6 +12,7 @@ import logging
 import threading
 import time
 
+from bus.errors import WireError
 from bus.keys import RigKeys
 from bus.transport import Transport
 from bus.wire.event import Event, EventKind
@@ -50,6 +51,14 @@ class EventReporter:
         except Exception as exc:  # noqa: BLE001 - reporting must never take the process down
             log.debug("could not publish event %s: %s", kind, exc)
         return event
+
+    def decode(self, key: str, payload: bytes, wire_type):
+        """``wire_type.from_bytes(payload)``, or None after reporting the payload on ``key`` as rejected."""
+        try:
+            return wire_type.from_bytes(payload)
+        except WireError as exc:
+            self.rejected(key, str(exc))
+            return None
 
     def rejected(self, key: str, reason: str) -> None:
         """A payload on ``key`` was rejected for ``reason``: always logged, published rate-limited."""

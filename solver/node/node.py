@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from bus import HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl, WireError, now_ns
+from bus import HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl
 from bus.liveliness import LivelinessMonitor
 from bus.reporter import EventReporter
 from bus.rig_config import RigConfig
@@ -103,10 +103,8 @@ class SolverNode:
 
     # -- transport callbacks: decode, hand over, never raise -------------------------------------------
     def _on_hand(self, key: str, payload: bytes) -> None:
-        try:
-            sample = HandSample.from_bytes(payload)
-        except WireError as exc:
-            self.reporter.rejected(key, str(exc))
+        sample = self.reporter.decode(key, payload, HandSample)
+        if sample is None:
             return
         # The tick runs right here, on the transport's thread: a hand-over to another thread costs a
         # GIL switch (~1 ms at p50 measured), more than the tick itself (~0.3 ms).
@@ -122,20 +120,16 @@ class SolverNode:
                 self._hold("internal error")
 
     def _on_control(self, key: str, payload: bytes) -> None:
-        try:
-            control = TrialControl.from_bytes(payload)
-        except WireError as exc:
-            self.reporter.rejected(key, str(exc))
+        control = self.reporter.decode(key, payload, TrialControl)
+        if control is None:
             return
         with self._lock:
             if not self._closed:
                 self._control(control)
 
     def _on_robot_state(self, key: str, payload: bytes) -> None:
-        try:
-            state = JointState.from_bytes(payload)
-        except WireError as exc:
-            self.reporter.rejected(key, str(exc))
+        state = self.reporter.decode(key, payload, JointState)
+        if state is None:
             return
         if self.mode != "waiting_for_robot":
             return
