@@ -39,7 +39,7 @@ class TrialControl(pydantic.BaseModel):
     task: Name | None = None
     """Task name (e.g. ``stirring``)."""
     trial: int | None = pydantic.Field(default=None, ge=0, le=1000)
-    """Trial index within the task (0-based)."""
+    """Trial number within the task, 1..N as in the study (0 is not used by the solver or the server)."""
     condition: Name | None = None
     """Condition name (e.g. ``sdc``)."""
     participant: Name | None = None
