@@ -45,6 +45,7 @@ class HuboBridge:
         name: str = "arm",
         state_rate_hz: float = 100.0,
         watchdog_timeout_s: float = 0.1,
+        clock=time.monotonic,
     ) -> None:
         if not 1.0 <= state_rate_hz <= 2000.0:
             raise HuboError(f"state_rate_hz must be in [1, 2000] Hz; got {state_rate_hz!r}")
@@ -55,6 +56,9 @@ class HuboBridge:
         self.name = name
         self.period_s = 1.0 / state_rate_hz
         self.watchdog_timeout_s = watchdog_timeout_s
+        self.clock = clock
+        """Monotonic clock (s) of the safety filter's watchdog; inject a simulated one for lockstep runs."""
+        self._step_connected = False
         self.source = f"hubo/{name}"
         self.reporter = EventReporter(transport, keys, self.source)
         self._lock = threading.Lock()
@@ -117,7 +121,8 @@ class HuboBridge:
         with self._lock:
             if self.safety is None:
                 self.safety = SafetyFilter(self.limits, state.q, watchdog_timeout_s=self.watchdog_timeout_s,
-                                           max_dt_s=2 * self.period_s, initial_gripper=state.gripper)
+                                           max_dt_s=2 * self.period_s, initial_gripper=state.gripper,
+                                           clock=self.clock)
             else:
                 self.safety.set_position(state.q)
         return True
@@ -151,6 +156,28 @@ class HuboBridge:
         }[reason]
         self.reporter.event(EventKind.HUBO_HOLD, f"holding: {why}", level="warning", reason=reason.name,
                             command_age_s=age_s)
+
+    def step(self, dt_s: float) -> bool:
+        """One tick of the loop driven from outside (a lockstep simulation, tests) instead of :meth:`run`.
+
+        Connects the device first when needed; ``dt_s`` (s) is the time since the previous tick. Returns
+        False when the device is not connected (reported; the next call tries again). Do not mix with
+        :meth:`run`/:meth:`start` on the same bridge.
+        """
+        if not self._step_connected:
+            self._step_connected = self._connect_device()
+            if not self._step_connected:
+                return False
+        try:
+            self._tick(dt_s)
+            self.ticks += 1
+        except DeviceError as exc:
+            self._step_connected = False
+            self._last_reason = HoldReason.DEVICE_ERROR
+            self.reporter.event(EventKind.HUBO_DEVICE_ERROR, f"{self.backend.name} device failed: {exc}; reconnecting",
+                                level="error", backend=self.backend.name)
+            return False
+        return True
 
     def run(self, stop: threading.Event | None = None) -> None:
         """Run the loop until ``stop`` is set (or :meth:`close`)."""

@@ -39,6 +39,7 @@ class MocapBridge:
         rate_hz: float = 100.0,
         stale_timeout_s: float = 0.1,
         reporter: EventReporter | None = None,
+        clock_ns=now_ns,
     ) -> None:
         if not 0 < rate_hz <= 10000:
             raise MocapError(f"rate_hz must be in (0, 10000] Hz; got {rate_hz!r}")
@@ -50,6 +51,9 @@ class MocapBridge:
         self.name = name
         self.period_s = 1.0 / rate_hz
         self.stale_timeout_ns = int(stale_timeout_s * 1e9)
+        self.clock_ns = clock_ns
+        """Epoch clock (ns) the staleness check compares sample times with; inject a simulated one for lockstep runs."""
+        self._connected = False
         self.reporter = reporter or EventReporter(transport, keys, f"mocap/{name}")
         self.seq = 0
         """Sequence number of the last published sample."""
@@ -66,7 +70,7 @@ class MocapBridge:
         fresh = self.backend.read()
         if fresh is not None:
             self._latest = fresh
-        now = now_ns()
+        now = self.clock_ns()
         latest = self._latest
         if latest is not None and latest.valid and now - latest.t_ns <= self.stale_timeout_ns:
             sample = dataclasses.replace(latest, seq=self.seq + 1)
@@ -82,10 +86,19 @@ class MocapBridge:
                                     level="info" if sample.valid else "warning", seq=sample.seq)
             self._tracking = sample.valid
 
+    def tick(self) -> None:
+        """Publish one sample now (what :meth:`run` does once per period), driven from outside (a lockstep
+        simulation, tests); connects the backend on the first call. Do not mix with :meth:`run`/:meth:`start`."""
+        if not self._connected:
+            self.backend.connect()
+            self._connected = True
+        self._tick()
+
     def run(self, stop: threading.Event | None = None) -> None:
         """Connect the backend and publish until ``stop`` is set (or :meth:`close`)."""
         stop = stop or self._stop
         self.backend.connect()
+        self._connected = True
         next_tick = time.monotonic()
         while not stop.is_set() and not self._stop.is_set():
             try:

@@ -8,6 +8,11 @@ events, as a person watching the robot would, and presses the gripper button (``
 The hand pose is produced in the mocap frame: the participant's intended tool-frame pose mapped back
 through the rig's mimicry calibration (``MimicryMapping.unmap``), from a resting hand at
 ``HAND_ORIGIN_M`` (palm level, fingers forward).
+
+For a lockstep simulation (``sdc pilot``) inject ``clock`` (monotonic s: the participant's time) and
+``stamp_ns`` (epoch ns: the samples' ``t_ns``) from one simulated clock, and ``profile_for`` to choose
+each trial's participant (e.g. a skill that grows with practice) instead of the profile drawn from the
+start message's ``seed``/``skill``.
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from __future__ import annotations
 import threading
 import time
 import zlib
+from typing import Callable
 
 import numpy as np
 
@@ -38,8 +44,16 @@ class SyntheticParticipantBackend(MocapBackend):
     name = "synthetic"
 
     def __init__(self, transport: Transport, keys: RigKeys, study: Study, mapping: MimicryMapping, *,
-                 reporter: EventReporter | None = None) -> None:
+                 reporter: EventReporter | None = None, clock: Callable[[], float] = time.monotonic,
+                 stamp_ns: Callable[[], int] = now_ns,
+                 profile_for: Callable[[TrialControl], tuple[ParticipantProfile, int]] | None = None) -> None:
+        """``clock``: monotonic time (s) the participant moves in; ``stamp_ns``: the samples' ``t_ns`` (ns since
+        the Unix epoch); ``profile_for(start control) -> (profile, seed)``: the trial's participant (default:
+        ``ParticipantProfile.sample`` from the message's ``seed``/``skill`` parameters)."""
         super().__init__(reporter.event if reporter else None)
+        self.clock = clock
+        self.stamp_ns = stamp_ns
+        self.profile_for = profile_for
         self.transport = transport
         self.keys = keys
         self.study = study
@@ -113,16 +127,18 @@ class SyntheticParticipantBackend(MocapBackend):
             if self.reporter:
                 self.reporter.event("mocap.synthetic_error", str(exc), level="error")
             return
-        seed = int(control.parameters.get("seed", zlib.crc32((control.participant or "P0").encode()) % 100000))
-        skill = control.parameters.get("skill")
-        profile = ParticipantProfile.sample(seed, skill)
+        if self.profile_for is not None:
+            profile, seed = self.profile_for(control)
+        else:
+            seed = int(control.parameters.get("seed", zlib.crc32((control.participant or "P0").encode()) % 100000))
+            profile = ParticipantProfile.sample(seed, control.parameters.get("skill"))
         with self._lock:
             tool6 = self._tool6 if self._tool6 is not None else start
             # Control starts here: this hand pose maps to the robot's current tool pose.
             p_tool, R_tool = pose_from_pose6(tool6, self.reference_rotation)
             self.mapping.start(self._hand_position, quat_to_matrix(self._hand_quat), p_tool, R_tool)
             self._participant = SimulatedParticipant(specs, tool6, profile, seed=seed, metric=self.study.metric)
-            self._t0 = time.monotonic()
+            self._t0 = self.clock()
             self._segment = 0
             self._gripper_closed = False
 
@@ -133,7 +149,7 @@ class SyntheticParticipantBackend(MocapBackend):
             tool6 = self._tool6
             segment = self._segment
         if participant is not None and tool6 is not None:
-            out = participant.step(time.monotonic() - self._t0, Observation(tool6, segment))
+            out = participant.step(self.clock() - self._t0, Observation(tool6, segment))
             p, R = pose_from_pose6(out.hand_pose6, self.reference_rotation)
             hand_p, hand_R = self.mapping.unmap(p, R)
             self._hand_position = hand_p
@@ -142,7 +158,7 @@ class SyntheticParticipantBackend(MocapBackend):
                 self._gripper_closed = out.gripper_closed
                 press = TrialControl(action="gripper", gripper=1.0 if out.gripper_closed else 0.0, source="mocap/synthetic")
                 self.transport.publish(self.keys.trial_control, press.to_bytes())
-        return HandSample(seq=0, t_ns=now_ns(), valid=True, position=self._hand_position, quaternion=self._hand_quat)
+        return HandSample(seq=0, t_ns=self.stamp_ns(), valid=True, position=self._hand_position, quaternion=self._hand_quat)
 
 
 def make_backend(settings, ctx) -> SyntheticParticipantBackend:
