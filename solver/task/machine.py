@@ -62,6 +62,7 @@ class TaskMachine:
             return
         spec = self.segments[index]
         self.curve = spec.curve.restarted_at(self.pose)
+        self._goal = self.curve.goal  # computed once per segment: the goal check runs every tick
         self.controller = self.factory(self.curve)
         self.laps = LapCounter(self.curve, self.pose) if self.curve.closed else None
 
@@ -80,7 +81,7 @@ class TaskMachine:
     def goal_reached(self, command6, gripper_closed: bool) -> bool:
         """Whether ``command6`` completes the active open segment."""
         spec = self.segments[self.index]
-        goal = self.curve.goal
+        goal = self._goal
         pos_ok = float(np.linalg.norm(command6[:3] - goal[:3])) <= spec.goal_tolerance_m
         rot_ok = rotation_distance(command6[3:], goal[3:]) <= spec.goal_tolerance_rad
         return pos_ok and rot_ok and spec.gripper_ok(gripper_closed)
