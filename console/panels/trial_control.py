@@ -81,6 +81,7 @@ class TrialControlPanel:
         if ctx.link is not None:
             with ctx.lock:
                 ctx.preparing = f"moving the robot to the start of {session.study.task(slot.task).title}"
+            ctx.link.gripper(0.0)  # a reset between trials starts with the gripper open
             ctx.link.reset_robot(slot.task, ctx.config.reset_timeout_s)
         info = session.start(pid, slot.task, slot.number)
         with ctx.lock:

@@ -17,6 +17,8 @@ def add_console_arguments(parser, *, data_default: str) -> None:
                        help=f"session directory, resumed if it holds a session (default {data_default})")
     group.add_argument("--speech", default="auto", choices=("auto", "espeak", "browser", "off"),
                        help="countdown speech (default auto: espeak-ng if installed, else the browser)")
+    group.add_argument("--session-seed", type=int, default=None, metavar="N",
+                       help="seed of a new session (condition assignment, task orders; default random, always stored)")
     group.add_argument("--practice", default="per_task", choices=("per_task", "once", "none"),
                        help="practice phase for a new session: before every task (default), once, or none")
 
@@ -73,7 +75,7 @@ def _run(args) -> int:
     stop = stop_on_signals()
     with ZenohTransport.from_rig(rig) as transport:
         with ConsoleApp.open(args.data, transport, RigKeys(rig.name), config, study=args.study,
-                             practice=args.practice) as app:
+                             practice=args.practice, seed=args.session_seed) as app:
             announce(app, headline="sdc console: ready")
             stop.wait()
     return 0

@@ -112,7 +112,7 @@ def _run_console(args) -> int:
     with Supervisor() as sup, ZenohTransport.from_rig(rig) as transport:
         # The console first: a port in use or a locked session fails before any rig process starts.
         with ConsoleApp.open(args.data, transport, RigKeys(rig.name), config, study=args.study,
-                             practice=args.practice) as app:
+                             practice=args.practice, seed=args.session_seed) as app:
             sup.start("hubo", "hubo", "--backend", "sim", *port)
             sup.start("solver", "solver", "--study", args.study, *port)
             sup.start("mocap", "mocap", "--backend", "synthetic", *port)
