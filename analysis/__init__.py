@@ -3,11 +3,12 @@ and the simulated pilot study and assistance calibration that feed it.
 
     from analysis import analyze
     result = analyze("data/pilot-1")         # report.html, CSV tables and PNG figures in data/pilot-1/analysis/
+    fig = objective_figure(compute(load_session("data/pilot-1")))   # the same figure, in memory (console)
 
 It reads session directories (``server/``) and study files (``studies/``); it never imports ``console/``.
 """
 
-from analysis.analyze import DEFAULT_OUT, AnalysisResult, analyze, compute
+from analysis.analyze import DEFAULT_OUT, AnalysisResult, analyze, compute, objective_figure, subjective_figure
 from analysis.errors import AnalysisError
 from analysis.learning import LearningRow, learning_ratio, learning_table, slot_result
 from analysis.missing import Missing
@@ -19,5 +20,5 @@ __all__ = [
     "DEFAULT_OUT", "PILOT_FILE", "AnalysisError", "AnalysisResult", "GroupSummary", "LearningRow", "Missing",
     "Reliability", "SessionData", "TestResult", "analyze", "compare_conditions", "compute", "cronbach_alpha",
     "learning_ratio", "learning_table", "load_session", "scale_scores", "significance_marker", "slot_result",
-    "summarize",
+    "objective_figure", "subjective_figure", "summarize",
 ]

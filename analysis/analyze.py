@@ -30,6 +30,9 @@ from analysis.session_data import SessionData, load_session
 from analysis.statistics import TEST_COLUMNS, GroupSummary, TestResult, compare_conditions, summarize
 from analysis.tables import write_csv
 
+SHORT_LABELS = {"sdc": "SDC", "svf": "SVF", "direct": "Under-\nhelping", "overhelp": "Over-\nhelping"}
+"""Figure labels of the paper study's conditions (others are labelled by their name)."""
+
 DEFAULT_OUT = "analysis"
 """The output folder's name inside the session directory."""
 
@@ -68,6 +71,27 @@ class AnalysisResult:
     @property
     def scales(self) -> list[str]:
         return list(scales_of(self.data))
+
+
+def objective_figure(result: AnalysisResult):
+    """Figure 5 (top): Tukey boxplots of L per task, with the markers (a matplotlib Figure; the console can show it)."""
+    from analysis.figures import boxplot_figure
+
+    data = result.data
+    labels = {name: SHORT_LABELS.get(name, name) for name in data.conditions}
+    return boxplot_figure([(data.study.tasks[t].title, result.objective_groups(t), result.tests_of(f"L {t}"))
+                           for t in data.tasks], ylabel="learning L = (1 + p_after) / (1 + p_before)",
+                          labels=labels, reference=result.reference, title="Objective: learning per task")
+
+
+def subjective_figure(result: AnalysisResult):
+    """Figure 5 (bottom): Tukey boxplots of each questionnaire scale, with the markers."""
+    from analysis.figures import boxplot_figure
+
+    labels = {name: SHORT_LABELS.get(name, name) for name in result.data.conditions}
+    return boxplot_figure([(s.replace("_", " "), result.subjective_groups(s), result.tests_of(f"scale {s}"))
+                           for s in result.scales], ylabel="scale score (1..7)", labels=labels,
+                          reference=result.reference, title="Subjective: questionnaire scales")
 
 
 def _stderr(message: str) -> None:
@@ -122,18 +146,11 @@ def analyze(session_dir: str | Path, out: str | Path | None = None, *, reference
     ]
     if figures:
         say("drawing figures")
-        from analysis.figures import boxplot_figure, save_png
+        from analysis.figures import save_png
 
-        labels = {name: c.title for name, c in data.study.conditions.items()}
-        objective = boxplot_figure([(data.study.tasks[t].title, result.objective_groups(t), result.tests_of(f"L {t}"))
-                                    for t in data.tasks], ylabel="learning L = (1 + p_after) / (1 + p_before)",
-                                   labels=labels, reference=reference, title="Objective: learning per task")
-        files.append(save_png(objective, out / "objective.png"))
+        files.append(save_png(objective_figure(result), out / "objective.png"))
         if scales:
-            subjective = boxplot_figure([(s.replace("_", " "), result.subjective_groups(s), result.tests_of(f"scale {s}"))
-                                         for s in scales], ylabel="scale score (1..7)", labels=labels,
-                                        reference=reference, title="Subjective: questionnaire scales")
-            files.append(save_png(subjective, out / "subjective.png"))
+            files.append(save_png(subjective_figure(result), out / "subjective.png"))
     say("writing the report")
     from analysis.report import write_report
 
