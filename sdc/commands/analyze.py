@@ -31,5 +31,5 @@ def _run(args) -> int:
     result = analyze(args.session, args.out, reference=args.reference, figures=not args.no_figures)
     ran = sum(t.ran for t in result.tests)
     print(f"{result.out / 'report.html'}: {len(result.data.participants)} participant(s), {ran} test(s) ran, "
-          f"{len(result.tests) - ran} skipped, {len(result.missing)} missing-data note(s)")
+          f"{len(result.tests) - ran} skipped, {len(result.missing)} note(s) on missing data and skipped tests")
     return 0
