@@ -27,7 +27,7 @@ class ConsoleConfig:
     """Countdown speech: ``espeak`` (espeak-ng on this machine), ``browser`` (speech synthesis in the
     participant view, or the console when no participant view is open), ``auto`` (espeak-ng when it is
     installed, else the browser), ``off``."""
-    scene_rate_hz: float = 50.0
+    scene_rate_hz: float = 30.0
     """3D scene redraw rate (Hz); the robot and the solver state are pushed at this rate when they change."""
     panel_rate_hz: float = 10.0
     """Rate of the panels' text refresh (clock, health, trial list) (Hz)."""

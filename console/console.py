@@ -156,8 +156,8 @@ class Console:
         with self.server.atomic():
             if link is not None and link.robot is not None:
                 robot = link.robot
-                self.robot_view.update(robot.q, robot.gripper)
-                self.scene_stats.record()
+                if self.robot_view.update(robot.q, robot.gripper):
+                    self.scene_stats.record()
                 if robot.hold_reason == HoldReason.ESTOP and not self.ctx.estop_latched:
                     with self.ctx.lock:
                         self.ctx.estop_latched = True

@@ -16,6 +16,8 @@ from solver.robot import load_arm_model
 
 FINGER_CLOSED_RAD = -0.9
 """Finger joint angle (rad) drawn for a fully closed gripper (closure 1); 0 is open."""
+STILL_RAD = 1e-5
+"""Joint motion (rad) below which the arm is not redrawn (a still arm costs no messages)."""
 
 
 def _wxyz(rotation: np.ndarray) -> np.ndarray:
@@ -43,6 +45,7 @@ class RobotView:
             parent = root if geom.parentJoint == 0 else f"{root}/{self.model.names[geom.parentJoint]}"
             self._add_shape(scene, f"{parent}/v{i}", geom)
         self.last_q: np.ndarray | None = None
+        self.last_gripper = 0.0
         self.update(arm.start_q, 0.0)
 
     @staticmethod
@@ -61,12 +64,17 @@ class RobotView:
             scene.add_icosphere(name, radius=float(shape.radius), color=color, position=position, wxyz=wxyz)
         # other shapes (meshes) are not in the project's URDF; they are skipped
 
-    def update(self, q, gripper: float = 0.0) -> None:
-        """Place the links for arm joints ``q`` (rad, (7,)) and gripper closure ``gripper`` (0 open .. 1 closed)."""
+    def update(self, q, gripper: float = 0.0) -> bool:
+        """Place the links for arm joints ``q`` (rad, (7,)) and gripper closure ``gripper`` (0 open .. 1 closed).
+
+        Returns False (and sends nothing) for an invalid ``q`` or an arm that has not moved by :data:`STILL_RAD`.
+        """
         q = np.asarray(q, dtype=np.float64)
         if q.shape != (7,) or not np.all(np.isfinite(q)):
-            return
+            return False
         g = float(np.clip(gripper, 0.0, 1.0)) if np.isfinite(gripper) else 0.0
+        if self.last_q is not None and np.max(np.abs(q - self.last_q)) < STILL_RAD and abs(g - self.last_gripper) < 1e-3:
+            return False
         self.q_full[self._arm_idx_q] = q
         self.q_full[self._finger_idx_q] = FINGER_CLOSED_RAD * g
         pin.forwardKinematics(self.model, self.data, self.q_full)
@@ -75,3 +83,5 @@ class RobotView:
             frame.position = placement.translation.copy()
             frame.wxyz = _wxyz(placement.rotation)
         self.last_q = q.copy()
+        self.last_gripper = g
+        return True

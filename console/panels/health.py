@@ -43,7 +43,7 @@ class HealthPanel:
         solver = link.solver
         if solver is not None:
             rows.append(f"<tr><td>hand→command</td><td></td><td>{solver.total_s * 1000:.1f} ms</td></tr>")
-        rows.append(f"<tr><td>3D scene</td><td>{self.scene_rate():.0f} Hz</td><td></td></tr>")
+        rows.append(f"<tr><td>arm redraws</td><td>{self.scene_rate():.0f} Hz</td><td></td></tr>")
         alive = link.alive()
         nodes = []
         for role, name in EXPECTED_NODES:

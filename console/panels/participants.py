@@ -70,14 +70,17 @@ class ParticipantPanel:
         tasks = [session.study.task(t).title for t in p.task_order]
         slot = session.next_slot(pid)
         next_text = "all tasks done: questionnaire" if slot is None else slot.label
-        practice = session.study.model.practice_max_s
+        practice_s = session.study.model.practice_max_s
+        practice = {"per_task": "before each task", "once": "before the first task", "none": "none in this session"}[session.practice]
+        if session.practice != "none":
+            practice += f": direct mimicry, up to {practice_s / 60:g} min; Stop ends it"
         rows = [
             ("Participant", p.id + ("" if p.status == "active" else f" ({p.status})")),
             ("Condition", f"{condition.title} ({p.condition})"),
             ("Block", f"{p.block + 1}, position {p.block_position + 1}"),
             ("Task order", " → ".join(tasks)),
             ("Next", next_text),
-            ("Practice", f"direct mimicry, up to {practice / 60:g} min; Stop ends it"),
+            ("Practice", practice),
             ("Groups", groups),
         ]
         body = "".join(f"<tr><td style='color:#868e96;padding-right:8px'>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>"

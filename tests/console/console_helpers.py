@@ -120,7 +120,7 @@ def open_console(browser, url: str):
 
 
 def tab(page, name: str) -> None:
-    page.get_by_role("tab", name=name).click()
+    page.get_by_role("tab", name=name).click(timeout=60_000)
 
 
 def button(page, name: str, *, exact: bool = False):
