@@ -262,6 +262,7 @@ class SolverNode:
         mapping = MimicryMapping(self.rig.mimicry.rotation_mocap_to_robot, self.rig.mimicry.translation_scale)
         self.tracker.ik.reset()
         self.run = TrialRun(self.study, c.task, int(c.trial), condition, self.tracker, mapping)
+        self.gripper = 0.0  # every trial begins with the gripper open (the objects were reset)
         self.mode = "running"
         self.held_reason = None
         self.reporter.event("trial.started", f"{c.task} trial {c.trial} ({condition})", task=c.task, trial=c.trial,
@@ -277,6 +278,7 @@ class SolverNode:
 
     def _begin_reset(self, task: str | None) -> None:
         self._end_trial("reset")
+        self.gripper = 0.0
         if self.mode == "estopped":
             self.mode = "idle"
         if self.mode == "waiting_for_robot":
