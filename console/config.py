@@ -31,6 +31,8 @@ class ConsoleConfig:
     """3D scene redraw rate (Hz); the robot and the solver state are pushed at this rate when they change."""
     panel_rate_hz: float = 10.0
     """Rate of the panels' text refresh (clock, health, trial list) (Hz)."""
+    shadows: bool = True
+    """Cast shadows in the 3D scene (off: much cheaper in a browser without a GPU, e.g. software WebGL)."""
     reset_timeout_s: float = 20.0
     """Longest wait (s) for the solver's ``robot.reset_done`` before a trial's countdown begins."""
 

@@ -79,6 +79,7 @@ class Console:
     # -- building --------------------------------------------------------------------------------------
     def _build_scene(self) -> None:
         scene = self.server.scene
+        scene.configure_default_lights(True, cast_shadow=self.config.shadows)
         self.server.initial_camera.position = (1.35, -1.35, 0.45)
         self.server.initial_camera.look_at = (0.35, -0.22, -0.12)
         self.server.initial_camera.up = (0.0, 0.0, 1.0)

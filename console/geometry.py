@@ -8,7 +8,10 @@ import pinocchio as pin
 
 def polyline_segments(points) -> np.ndarray:
     """Consecutive points (n, >=3) (m) as line segments (max(n-1, 0), 2, 3) for ``add_line_segments``."""
-    p = np.asarray(points, dtype=np.float64)
+    try:
+        p = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        return np.zeros((0, 2, 3), dtype=np.float32)
     if p.ndim != 2 or p.shape[1] < 3 or len(p) < 2:
         return np.zeros((0, 2, 3), dtype=np.float32)
     p = p[:, :3]

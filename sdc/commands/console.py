@@ -17,6 +17,8 @@ def add_console_arguments(parser, *, data_default: str) -> None:
                        help=f"session directory, resumed if it holds a session (default {data_default})")
     group.add_argument("--speech", default="auto", choices=("auto", "espeak", "browser", "off"),
                        help="countdown speech (default auto: espeak-ng if installed, else the browser)")
+    group.add_argument("--no-shadows", action="store_true",
+                       help="no shadows in the 3D scene (much faster in a browser without a GPU)")
     group.add_argument("--session-seed", type=int, default=None, metavar="N",
                        help="seed of a new session (condition assignment, task orders; default random, always stored)")
     group.add_argument("--practice", default="per_task", choices=("per_task", "once", "none"),
@@ -29,7 +31,8 @@ def console_config(args):
 
     from console import ConsoleConfig, exposure_warning
 
-    config = ConsoleConfig(host=args.host, port=args.port, participant_port=args.participant_port, speech=args.speech)
+    config = ConsoleConfig(host=args.host, port=args.port, participant_port=args.participant_port, speech=args.speech,
+                           shadows=not args.no_shadows)
     warning = exposure_warning(config)
     if warning:
         print(warning, file=sys.stderr, flush=True)

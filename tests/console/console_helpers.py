@@ -64,7 +64,7 @@ class DemoProcess:
         self.lines: list[str] = []
         self.ready = threading.Event()
         cmd = [sys.executable, "-m", "sdc", "demo", "--port", str(self.port), "--zenoh-port", str(self.zenoh_port),
-               "--data", str(self.data_dir), "--speech", "browser", *extra]
+               "--data", str(self.data_dir), "--speech", "browser", "--no-shadows", *extra]
         self.process = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                         text=True, bufsize=1, start_new_session=True)
         threading.Thread(target=self._read, daemon=True).start()
@@ -113,18 +113,30 @@ class DemoProcess:
 # -- the console page ----------------------------------------------------------------------------------
 
 def open_console(browser, url: str):
-    page = browser.new_page(viewport={"width": 1400, "height": 900}, accept_downloads=True)
+    page = browser.new_page(viewport={"width": 1100, "height": 700}, accept_downloads=True)
     page.goto(url)
     page.wait_for_selector("#sdc-console-display", timeout=90_000)
     return page
 
 
 def tab(page, name: str) -> None:
-    page.get_by_role("tab", name=name).click(timeout=60_000)
+    press(page.get_by_role("tab", name=name))
 
 
 def button(page, name: str, *, exact: bool = False):
     return page.get_by_role("button", name=name, exact=exact)
+
+
+def press(locator, timeout_ms: float = 60_000) -> None:
+    """Click once the element is visible and enabled, without Playwright's "stable" check: with software
+    WebGL under load the 3D canvas renders a few frames a second and that check alone takes seconds."""
+    locator.wait_for(state="visible", timeout=timeout_ms)
+    deadline = time.monotonic() + timeout_ms / 1000
+    while not locator.is_enabled():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{locator} stayed disabled")
+        time.sleep(0.1)
+    locator.click(force=True, timeout=timeout_ms)
 
 
 def attribute(page, selector: str, name: str, timeout_ms: float = 10_000) -> str | None:

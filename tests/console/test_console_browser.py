@@ -9,7 +9,7 @@ import zipfile
 
 import pytest
 
-from console_helpers import (DemoProcess, button, canvas_variance, chromium_missing_reason, field, launch_chromium,
+from console_helpers import (DemoProcess, button, press, canvas_variance, chromium_missing_reason, field, launch_chromium,
                              open_console, tab, wait_for_attribute)
 
 pytestmark = pytest.mark.skipif(chromium_missing_reason() is not None, reason=chromium_missing_reason() or "")
@@ -42,28 +42,27 @@ def test_register_run_trial_export_and_scene(demo, browser, tmp_path):
 
     # A name is refused with the rule shown; a pseudonym is registered and gets a condition.
     field(page, "New participant ID").fill("John Smith")
-    button(page, "Register participant").click()
+    press(button(page, "Register participant"))
     page.wait_for_function("document.querySelector('#sdc-participant-error').textContent.includes('not allowed')")
     field(page, "New participant ID").fill("P01")
-    button(page, "Register participant").click()
+    press(button(page, "Register participant"))
     condition = wait_for_attribute(page, "#sdc-participant-info", "data-condition", lambda v: bool(v), 10)
     assert condition in ("sdc", "svf", "direct", "overhelp")
     assert "Condition" in page.locator("#sdc-participant-info").inner_text()
 
     # Practice: countdown (shown large in both views), control, stop.
     tab(page, "Trial")
-    start = page.get_by_role("button", name="Start practice of")
-    start.click()
+    press(page.get_by_role("button", name="Start practice of"))
     wait_for_attribute(page, "#sdc-console-display", "data-phase", "countdown", 30)
     wait_for_attribute(viewer, "#sdc-participant-display", "data-phase", "countdown", 5)
     wait_for_attribute(page, "#sdc-console-display", "data-phase", "running", 10)
     page.wait_for_timeout(1000)
-    button(page, "Stop (completed)").click()
+    press(button(page, "Stop (completed)"))
     first_task = page.locator("#sdc-trial-list tr[data-number='0']").first.get_attribute("data-task")
     wait_for_attribute(page, f"#sdc-trial-list tr[data-task='{first_task}'][data-number='0']", "data-state", "completed", 10)
 
     # Trial 1: the simulated participant completes it; the list marks it done.
-    page.get_by_role("button", name="Start trial 1 of").click()
+    press(page.get_by_role("button", name="Start trial 1 of"))
     wait_for_attribute(page, "#sdc-console-display", "data-phase", "countdown", 30)
     wait_for_attribute(page, "#sdc-console-display", "data-phase", "running", 10)
     page.wait_for_timeout(1500)
@@ -85,7 +84,7 @@ def test_register_run_trial_export_and_scene(demo, browser, tmp_path):
     # The export: a zip with the database (both trials in it) and the trials' MCAP logs.
     tab(page, "Export")
     with page.expect_download(timeout=30_000) as download_info:
-        button(page, "Download export (.zip)").click()
+        press(button(page, "Download export (.zip)"))
     target = tmp_path / download_info.value.suggested_filename
     download_info.value.save_as(target)
     with zipfile.ZipFile(target) as archive:

@@ -7,7 +7,7 @@ import pytest
 
 from server import read_trial_log
 
-from console_helpers import (DemoProcess, button, chromium_missing_reason, field, launch_chromium, open_console, tab,
+from console_helpers import (DemoProcess, button, press, chromium_missing_reason, field, launch_chromium, open_console, tab,
                              wait_for_attribute)
 
 pytestmark = pytest.mark.skipif(chromium_missing_reason() is not None, reason=chromium_missing_reason() or "")
@@ -24,10 +24,10 @@ def test_kill9_mid_trial_resumes_at_the_same_trial(tmp_path):
                 demo.wait_ready()
                 page = open_console(browser, demo.url)
                 field(page, "New participant ID").fill("P02")
-                button(page, "Register participant").click()
+                press(button(page, "Register participant"))
                 wait_for_attribute(page, "#sdc-participant-info", "data-participant", "P02", 10)
                 tab(page, "Trial")
-                page.get_by_role("button", name="Start trial 1 of").click()
+                press(page.get_by_role("button", name="Start trial 1 of"))
                 wait_for_attribute(page, "#sdc-console-display", "data-phase", "running", 40)
                 task = page.locator("#sdc-trial-list tr[data-number='1']").first.get_attribute("data-task")
                 page.wait_for_timeout(2500)  # the recorder flushes at least every second
