@@ -93,7 +93,7 @@ class Console:
         gui = self.server.gui
         gui.configure_theme(control_width="large", show_share_button=False, brand_color=(28, 126, 214))
         ctx = self.ctx
-        self.readout = gui.add_html(Display("idle", "-:--").html(size_px=64, element_id=DISPLAY_ID))
+        self.readout = gui.add_html(Display("idle", "-:--").html(size="64px", element_id=DISPLAY_ID))
         self.estop = gui.add_button("E-STOP", color="red", icon="hand-stop",
                                     hint="emergency stop: the arm holds until you release it; the trial ends")
         self.release = gui.add_button("Release E-STOP", visible=False, hint="after checking the rig: lets the arm move again")
@@ -172,7 +172,7 @@ class Console:
         display = self.current_display()
         if display != self._display:
             self._display = display
-            self.readout.content = display.html(size_px=64, element_id=DISPLAY_ID)
+            self.readout.content = display.html(size="64px", element_id=DISPLAY_ID)
         if self.participant_view is not None:
             self.participant_view.show(display)
         self._speak(display)

@@ -20,7 +20,7 @@ class ParticipantView:
         self.server = viser.ViserServer(host=host, port=port, label="Participant", verbose=False)
         self.server.gui.configure_theme(control_width="large", show_logo=False, show_share_button=False, dark_mode=False)
         self.server.scene.set_global_visibility(False)
-        self._html = self.server.gui.add_html(Display("idle", "Please wait").html(size_px=160, element_id=ELEMENT_ID))
+        self._html = self.server.gui.add_html(self._render(Display("idle", "Please wait")))
         self.server.gui.add_markdown("<small>Click once on this page so that it can speak the countdown.</small>")
         self._shown: Display | None = None
 
@@ -36,7 +36,13 @@ class ParticipantView:
         if display == self._shown:
             return
         self._shown = display
-        self._html.content = display.html(size_px=160, element_id=ELEMENT_ID)
+        self._html.content = self._render(display)
+
+    @staticmethod
+    def _render(display: Display) -> str:
+        if display.phase == "idle":  # the participant needs no "no trial running" or robot set-up detail
+            return Display("idle", "Please wait", "", display.trial_id).html(size="12vh", element_id=ELEMENT_ID, fullscreen=True)
+        return display.html(size="30vh", element_id=ELEMENT_ID, fullscreen=True)
 
     def close(self) -> None:
         self.server.stop()

@@ -86,4 +86,5 @@ class ParticipantPanel:
         body = "".join(f"<tr><td style='color:#868e96;padding-right:8px'>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>"
                        for k, v in rows)
         return (f'<table id="sdc-participant-info" data-participant="{html.escape(p.id)}" '
-                f'data-condition="{html.escape(p.condition)}" style="font-size:0.9em">{body}</table>')
+                f'data-condition="{html.escape(p.condition)}" data-next="{html.escape(next_text)}" '
+                f'style="font-size:0.9em">{body}</table>')

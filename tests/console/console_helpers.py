@@ -57,9 +57,9 @@ def launch_chromium(playwright):
 class DemoProcess:
     """``sdc demo`` as a subprocess on free ports, with its stderr collected."""
 
-    def __init__(self, data_dir: Path, *extra: str) -> None:
+    def __init__(self, data_dir: Path, *extra: str, port: int | None = None) -> None:
         self.data_dir = Path(data_dir)
-        self.port = free_port(pair=True)
+        self.port = port or free_port(pair=True)
         self.zenoh_port = free_port()
         self.lines: list[str] = []
         self.ready = threading.Event()

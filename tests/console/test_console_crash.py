@@ -32,7 +32,7 @@ def test_kill9_mid_trial_resumes_at_the_same_trial(tmp_path):
                 task = page.locator("#sdc-trial-list tr[data-number='1']").first.get_attribute("data-task")
                 page.wait_for_timeout(2500)  # the recorder flushes at least every second
                 demo.kill9()
-                page.close()
+                port = demo.port
 
             log_path = data / "trials" / "P02" / task / "01_trial_a1.mcap"
             log = read_trial_log(log_path)
@@ -41,14 +41,14 @@ def test_kill9_mid_trial_resumes_at_the_same_trial(tmp_path):
             assert any(m.data.get("kind") == "trial.start" for m in log.messages if m.topic.endswith("events")) or \
                 len(log.messages) > 50, f"{len(log.messages)} messages on {sorted(topics)}"
 
-            with DemoProcess(data, "--participant-port", "0") as demo:
+            # The same console port: the experimenter's page, still open, reconnects by itself.
+            with DemoProcess(data, "--participant-port", "0", port=port) as demo:
                 demo.wait_ready()
                 assert any("interrupted" in line for line in demo.lines), demo.lines[-20:]
-                page = open_console(browser, demo.url)
-                wait_for_attribute(page, "#sdc-participant-info", "data-participant", "P02", 10)
+                wait_for_attribute(page, "#sdc-participant-info", "data-next", f"trial 1 of {task}", 60)
                 tab(page, "Trial")
                 row = f"#sdc-trial-list tr[data-task='{task}'][data-number='1']"
-                assert wait_for_attribute(page, row, "data-state", "interrupted", 10) == "interrupted"
+                assert wait_for_attribute(page, row, "data-state", "interrupted", 20) == "interrupted"
                 start = page.get_by_role("button", name=f"Start trial 1 of {task}")
                 start.wait_for(timeout=10_000)
                 assert start.is_enabled()
