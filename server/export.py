@@ -16,12 +16,12 @@ from __future__ import annotations
 import io
 import os
 import sqlite3
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from server import paths
+from server.atomic_file import atomic_file
 from server.errors import ExportError
 from server.summary import summary_tables
 
@@ -146,17 +146,6 @@ def export_session(session_dir: str | Path, target: str | Path, *, force: bool =
     if target.exists() and not force:
         raise ExportError(f"{target} exists; pass --force (force=True) to overwrite it")
     members, skipped = _collect(session_dir)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            _write_zip(f, members)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    with atomic_file(target, "wb") as f:
+        _write_zip(f, members)
     return ExportResult(target, sorted(members), skipped)

@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import csv
 import io
-import os
-import tempfile
 from pathlib import Path
 from typing import Iterable
+
+from server.atomic_file import atomic_file
 
 
 def performance(proficiency: str, t_s: float, t_max_s: float, *, segments: int = 0, segments_total: int = 1,
@@ -79,19 +79,8 @@ def write_atomic(path: Path, text: str) -> Path:
     """Write ``text`` to ``path`` via a temporary file in the same directory, fsync and rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    with atomic_file(path, "w", newline="") as f:
+        f.write(text)
     return path
 
 
