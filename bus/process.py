@@ -53,11 +53,16 @@ def setup_logging(verbose: bool = False) -> None:
 
 
 def stop_on_signals() -> threading.Event:
-    """An event set by SIGINT or SIGTERM (installed in the main thread), for a clean shutdown."""
+    """An event set by SIGINT or SIGTERM (installed in the main thread), for a clean shutdown.
+
+    The handler does not call ``Event.set`` itself: a signal that lands while the main thread is
+    inside ``Event.wait`` (holding the event's lock) would then wait for that lock forever - seen
+    as an ``sdc mocap`` that outlived its parent, stuck in its own handler. A short thread sets it.
+    """
     stop = threading.Event()
 
     def handler(signum, frame) -> None:
-        stop.set()
+        threading.Thread(target=stop.set, name="stop-on-signal", daemon=True).start()
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)

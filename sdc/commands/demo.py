@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-import threading
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -64,9 +62,9 @@ def _run(args) -> int:
     study.trial_setting(args.condition, 1)
     trials = _parse_trials(args.trials, study.model.trials_per_task)
     port = ["--zenoh-port", str(args.zenoh_port)]
-    stop = threading.Event()
-    signal.signal(signal.SIGINT, lambda *a: stop.set())
-    signal.signal(signal.SIGTERM, lambda *a: stop.set())
+    from bus.process import stop_on_signals
+
+    stop = stop_on_signals()
     with Supervisor() as sup:
         sup.start("hubo", "hubo", "--backend", "sim", *port)
         sup.start("solver", "solver", "--study", args.study, *port)
@@ -105,9 +103,9 @@ def _run_console(args) -> int:
 
     config = console_config(args)
     port = ["--zenoh-port", str(args.zenoh_port)]
-    stop = threading.Event()
-    signal.signal(signal.SIGINT, lambda *a: stop.set())
-    signal.signal(signal.SIGTERM, lambda *a: stop.set())
+    from bus.process import stop_on_signals
+
+    stop = stop_on_signals()
     rig = with_overrides(load_rig_config(), zenoh={"port": args.zenoh_port})
     with Supervisor() as sup, ZenohTransport.from_rig(rig) as transport:
         # The console first: a port in use or a locked session fails before any rig process starts.
