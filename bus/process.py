@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import logging
+import os
 import signal
 import sys
 import threading
@@ -55,14 +56,25 @@ def setup_logging(verbose: bool = False) -> None:
 def stop_on_signals() -> threading.Event:
     """An event set by SIGINT or SIGTERM (installed in the main thread), for a clean shutdown.
 
-    The handler does not call ``Event.set`` itself: a signal that lands while the main thread is
-    inside ``Event.wait`` (holding the event's lock) would then wait for that lock forever - seen
-    as an ``sdc mocap`` that outlived its parent, stuck in its own handler. A short thread sets it.
+    The handler takes no lock: it writes one byte to a pipe, and a watcher thread sets the event.
+    (``Event.set`` in the handler deadlocks when the signal lands while the main thread is inside
+    ``Event.wait`` holding the same lock - seen as an ``sdc mocap`` that outlived its parent; starting
+    a thread from the handler can deadlock the same way on the threading module's own lock.)
     """
     stop = threading.Event()
+    read_fd, write_fd = os.pipe()
+
+    def watch() -> None:
+        os.read(read_fd, 1)
+        stop.set()
+
+    threading.Thread(target=watch, name="stop-on-signal", daemon=True).start()
 
     def handler(signum, frame) -> None:
-        threading.Thread(target=stop.set, name="stop-on-signal", daemon=True).start()
+        try:
+            os.write(write_fd, b"x")
+        except OSError:
+            pass
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)
