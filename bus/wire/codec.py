@@ -15,6 +15,7 @@ length and finiteness, and raises :class:`bus.errors.WireError` naming what was 
 from __future__ import annotations
 
 import enum
+import math
 import struct
 
 import numpy as np
@@ -75,13 +76,19 @@ def check_u64(name: str, value) -> int:
 
 def vector(name: str, value, shape: tuple[int | None, ...], *, finite: bool = True) -> np.ndarray:
     """``value`` as a read-only float64 array of ``shape`` (None = any), finite unless told; else WireError."""
+    if type(value) is tuple and len(shape) == 1 and len(value) == shape[0] and (not finite or all(map(math.isfinite, value))):
+        # The decoders' path (floats straight from struct.unpack): ~3 us instead of ~9 us, and the
+        # solver decodes every hand sample. Anything unusual takes the checked path below.
+        arr = np.array(value, dtype=np.float64)
+        arr.setflags(write=False)
+        return arr
     try:
         arr = np.array(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise WireError(f"{name} must be numeric with shape {shape}; got {value!r}") from exc
     if arr.ndim != len(shape) or any(w is not None and g != w for g, w in zip(arr.shape, shape)):
         raise WireError(f"{name} must have shape {tuple('n' if s is None else s for s in shape)}; got {arr.shape}")
-    if finite and not np.all(np.isfinite(arr)):
+    if finite and not np.isfinite(arr).all():
         bad = np.argwhere(~np.isfinite(arr))[0].tolist()
         raise WireError(f"{name} must be finite (no NaN or inf); element {bad} is {arr[tuple(bad)]}")
     arr.setflags(write=False)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import struct
 from dataclasses import dataclass
 
@@ -53,10 +54,12 @@ class HandSample:
             raise WireError("HandSample: a valid sample needs position (3,) m and quaternion (4,) xyzw")
         object.__setattr__(self, "position", vector("HandSample.position", self.position, (3,)))
         quat = vector("HandSample.quaternion", self.quaternion, (4,))
-        norm = float(np.linalg.norm(quat))
+        norm = math.sqrt(float(quat @ quat))
         if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
             raise WireError(f"HandSample.quaternion must be a unit quaternion [x, y, z, w]; its norm is {norm:.6g}")
-        object.__setattr__(self, "quaternion", vector("HandSample.quaternion", quat / norm, (4,)))
+        unit = quat / norm  # finite: quat is finite and its norm is near 1
+        unit.setflags(write=False)
+        object.__setattr__(self, "quaternion", unit)
 
     @classmethod
     def missing(cls, seq: int, t_ns: int) -> "HandSample":
