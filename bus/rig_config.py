@@ -142,6 +142,14 @@ class MimicrySettings(_Section):
         return tuple(x / norm for x in q)
 
 
+class SolverSettings(_Section):
+    """The solver node's real-time guard."""
+
+    max_input_lag_s: float = pydantic.Field(default=0.02, gt=0.0, le=1.0)
+    """A hand sample that reaches the solver this much later than the quickest recent one did (it
+    queued behind slow ticks) is skipped, never commanded (s): the arm never follows a stale hand."""
+
+
 class LivelinessSettings(_Section):
     """How fast a lost process is noticed."""
 
@@ -159,6 +167,7 @@ class RigConfig(_Section):
     mocap: MocapSettings = MocapSettings()
     hubo: HuboSettings = HuboSettings()
     mimicry: MimicrySettings = MimicrySettings()
+    solver: SolverSettings = SolverSettings()
     liveliness: LivelinessSettings = LivelinessSettings()
     source: Path | None = pydantic.Field(default=None, exclude=True)
     """The file it was loaded from (None for built-in defaults); relative paths resolve against it."""

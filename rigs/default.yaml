@@ -42,5 +42,8 @@ mimicry:
   rotation_mocap_to_robot: [0.0, 0.0, 0.0, 1.0]   # unit quaternion [x, y, z, w], mocap -> robot task frame
   translation_scale: 1.0          # robot displacement per hand displacement (m/m)
 
+solver:
+  max_input_lag_s: 0.02          # skip a hand sample that queued this much longer than the quickest recent one (s)
+
 liveliness:
   lease_s: 1.0                    # a hung process is dropped after at most this (s); a killed one in ms

@@ -7,6 +7,10 @@
   during a trial, mapping -> controller -> task machine -> IK -> ``JointCommand`` (carrying the hand
   sample's ``seq`` and source ``t_ns``, so latency is measured end to end); between trials, the held
   joint angles (the arm stays still and the bridge's watchdog stays quiet).
+- A sample that queued behind slow ticks (it arrived ``solver.max_input_lag_s`` later than the quickest
+  recent one, see :class:`solver.node.input_lag.InputLagGuard`) is skipped and never commanded: the
+  queue drains at decode speed instead of the arm following a stale hand (``solver.behind``, at most
+  once a second, with the count).
 - An occluded hand (``valid=False``) or a stream silent for ``stale_timeout_s`` holds the arm and
   says so (``solver.hold``); the next valid sample re-anchors the mapping so the arm resumes from
   where it stopped, with no jump (``solver.resume``).
@@ -27,13 +31,14 @@ import time
 
 import numpy as np
 
-from bus import HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl
+from bus import HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl, now_ns
 from bus.liveliness import LivelinessMonitor
 from bus.reporter import EventReporter
 from bus.rig_config import RigConfig
 from bus.transport import Transport
 from solver.errors import SolverError
 from solver.mimicry import MimicryMapping
+from solver.node.input_lag import InputLagGuard
 from solver.node.trial_run import TrialRun
 from solver.robot import IkSolver, load_arm_model
 from solver.tool_tracker import ToolTracker
@@ -79,6 +84,9 @@ class SolverNode:
         self._ideal_for = None
         self._ideal_samples: np.ndarray | None = None
         self.samples_processed = 0
+        self.lag_guard = InputLagGuard(rig.solver.max_input_lag_s)
+        self._behind_reported_at = -1e9
+        self._skipped_unreported = 0
         self._pub_cmd = transport.declare_publisher(keys.robot_command, **vars(keys.delivery(keys.robot_command)))
         self._pub_state = transport.declare_publisher(keys.solver_state, **vars(keys.delivery(keys.solver_state)))
         self._subs = [
@@ -128,10 +136,10 @@ class SolverNode:
                 self._control(control)
 
     def _on_robot_state(self, key: str, payload: bytes) -> None:
+        if self.mode != "waiting_for_robot":
+            return  # only the first state matters; not decoding the 100 Hz stream spares the GIL
         state = self.reporter.decode(key, payload, JointState)
         if state is None:
-            return
-        if self.mode != "waiting_for_robot":
             return
         with self._lock:
             if self.mode == "waiting_for_robot":
@@ -149,6 +157,7 @@ class SolverNode:
         while not self._stop.wait(self.stale_timeout_s / 4):
             with self._lock:
                 last = self._last_hand_rx
+                self._report_behind(time.monotonic())  # the count of a burst of skips that ended
                 if last is not None and time.monotonic() - last > self.stale_timeout_s:
                     # Nothing to publish on: the Hubo bridge's own watchdog holds the arm as well.
                     self._hold("mocap stream stale", publish=False)
@@ -171,6 +180,9 @@ class SolverNode:
             self._hold("hand not tracked (occluded or missing)")
             self.run.unanchor()
             self._publish_command(sample)
+            return
+        if self.lag_guard.is_late(sample.t_ns, now_ns(), now):
+            self._skipped(now)
             return
         if self.held_reason is not None:
             self.reporter.event("solver.resume", f"resuming after: {self.held_reason}", reason=self.held_reason)
@@ -227,6 +239,19 @@ class SolverNode:
         )
         self._pub_state.put(state.to_bytes())
 
+    def _skipped(self, now: float) -> None:
+        self._skipped_unreported += 1
+        self._report_behind(now)
+
+    def _report_behind(self, now: float, *, force: bool = False) -> None:
+        """``solver.behind`` with the samples skipped since the last one: at most once a second, or now."""
+        if self._skipped_unreported and (force or now - self._behind_reported_at >= 1.0):
+            self.reporter.event("solver.behind", f"skipped {self._skipped_unreported} hand sample(s) that queued more than "
+                                f"{self.lag_guard.max_lag_s * 1e3:.0f} ms behind slow ticks", level="warning",
+                                skipped=self._skipped_unreported, skipped_total=self.lag_guard.skipped)
+            self._behind_reported_at = now
+            self._skipped_unreported = 0
+
     def _hold(self, reason: str, *, publish: bool = True) -> None:
         if self.held_reason == reason:
             return
@@ -262,6 +287,7 @@ class SolverNode:
         mapping = MimicryMapping(self.rig.mimicry.rotation_mocap_to_robot, self.rig.mimicry.translation_scale)
         self.tracker.ik.reset()
         self.run = TrialRun(self.study, c.task, int(c.trial), condition, self.tracker, mapping)
+        self.lag_guard.reset()
         self.gripper = 0.0  # every trial begins with the gripper open (the objects were reset)
         self.mode = "running"
         self.held_reason = None
@@ -269,6 +295,7 @@ class SolverNode:
                             condition=condition, controller=self.run.setting.controller, **self.run.setting.params())
 
     def _end_trial(self, why: str) -> None:
+        self._report_behind(time.monotonic(), force=True)
         if self.run is not None:
             self.reporter.event("trial.stopped", f"trial {self.run.trial} of {self.run.task}: {why}", task=self.run.task,
                                 trial=self.run.trial, reason=why, segments_completed=self.run.machine.index)
