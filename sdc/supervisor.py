@@ -46,10 +46,10 @@ class Supervisor:
         self.echo = echo
         self.log_dir = log_dir
 
-    def start(self, name: str, *args: str) -> Child:
-        """Start ``python -m sdc <args>``; its stderr is read line by line (``ready`` set on the ready line)."""
+    def start(self, name: str, *args: str, module: str = "sdc") -> Child:
+        """Start ``python -m <module> <args>``; its stderr is read line by line (``ready`` set on the ready line)."""
         process = subprocess.Popen(
-            [sys.executable, "-m", "sdc", *args],
+            [sys.executable, "-m", module, *args],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, bufsize=1,
             preexec_fn=_die_with_parent,
         )

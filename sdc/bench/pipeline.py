@@ -5,6 +5,12 @@ process stands in for the mocap bridge (it publishes HandSamples exactly as the 
 and express) and, like the Hubo bridge, subscribes robot/command. A stirring trial (SDC, w1 = 0.4)
 runs while the hand circles the pan slowly, so every sample goes through the mapping, the particle
 flow, the task machine and IK. Latency = receive time - the sample's source timestamp (one clock).
+
+Each row also says what the machine allowed at that moment: ``floor_*`` is the same measurement
+through `python -m sdc.bench._echo_peer` (the same bus and codecs, no tick), run just before;
+``steal_pct`` is the share of CPU time the hypervisor took during the row (Linux ``/proc/stat``);
+``skipped`` counts the samples the solver refused as stale (``solver.behind`` events), which is why
+``received`` can be below ``sent`` when the solver cannot keep up.
 """
 
 from __future__ import annotations
@@ -30,10 +36,28 @@ def _hand_position(t: float) -> np.ndarray:
     return np.array([0.08 * (np.cos(a) - 1.0), 0.08 * np.sin(a), 1.1 - 0.0])
 
 
+def cpu_times() -> tuple[int, int] | None:
+    """``(steal, total)`` CPU ticks since boot from ``/proc/stat`` (None where there is none)."""
+    try:
+        with open("/proc/stat") as f:
+            fields = [int(x) for x in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    return (fields[7] if len(fields) > 7 else 0), sum(fields[:8])
+
+
+def steal_pct(before, after) -> float | None:
+    """Share of CPU time stolen by the hypervisor between two :func:`cpu_times` (%)."""
+    if before is None or after is None or after[1] <= before[1]:
+        return None
+    return round(100.0 * (after[0] - before[0]) / (after[1] - before[1]), 1)
+
+
 def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
-    from bus import HandSample, JointCommand, TrialControl, now_ns
+    from bus import Event, HandSample, JointCommand, TrialControl, now_ns
 
     received: dict[int, int] = {}
+    skipped = [0]
     lock = threading.Lock()
 
     def on_command(key, payload):
@@ -42,7 +66,13 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
         with lock:
             received.setdefault(cmd.seq, t - cmd.t_ns)
 
+    def on_event(key, payload):
+        event = Event.from_bytes(payload)
+        if event.kind == "solver.behind":
+            skipped[0] += int(event.detail.get("skipped", 0))
+
     sub = transport.subscribe(keys.robot_command, on_command)
+    events = transport.subscribe(keys.events, on_event)
     pub = transport.declare_publisher(keys.mocap_hand, **vars(keys.delivery(keys.mocap_hand)))
     quat = np.array([0.0, 0.0, 0.0, 1.0])
     seq0 = int(time.time() * 1000) * 10000  # distinct from any earlier run's sequence numbers
@@ -58,6 +88,7 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
     period = 1.0 / rate_hz
     count = int(duration_s * rate_hz)
     first = seq0 + 1000
+    cpu_before = cpu_times()
     t_start = time.perf_counter()
     for k in range(count):
         lag = t_start + k * period - time.perf_counter()
@@ -66,8 +97,11 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
         sample = HandSample(seq=first + k, t_ns=now_ns(), valid=True, position=_hand_position(k * period), quaternion=quat)
         pub.put(sample.to_bytes())
     time.sleep(0.5)
+    cpu_after = cpu_times()
     transport.publish(keys.trial_control, TrialControl(action="stop").to_bytes())
+    time.sleep(1.1)  # the solver reports skipped samples at most once a second
     sub.close()
+    events.close()
     pub.close()
     with lock:
         lat = np.array([v for s, v in received.items() if first <= s < first + count], dtype=np.float64) / 1000.0
@@ -79,6 +113,8 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
         "sent": count,
         "received": int(len(lat)),
         "duration_s": duration_s,
+        "skipped": skipped[0],
+        "steal_pct": steal_pct(cpu_before, cpu_after),
     }
 
 
@@ -91,23 +127,38 @@ def run(quick: bool = False) -> list[dict]:
 
     port = _free_port()
     duration = 5.0 if quick else 60.0
+    floor_duration = 3.0 if quick else 20.0
     rig = with_overrides(load_rig_config(), zenoh={"port": port})
     keys = RigKeys(rig.name)
-    with Supervisor(echo=False) as sup:
-        sup.start("hubo", "hubo", "--backend", "sim", "--zenoh-port", str(port))
-        sup.start("solver", "solver", "--zenoh-port", str(port))
-        sup.wait_ready()
-        with ZenohTransport.from_rig(rig) as transport:
+    with ZenohTransport.from_rig(rig) as transport:
+        with Supervisor(echo=False) as sup:
+            sup.start("echo", "--zenoh-port", str(port), module="sdc.bench._echo_peer")
+            sup.wait_ready()
+            with LivelinessMonitor(transport, keys) as monitor:
+                monitor.wait_for("solver", "echo", 20.0)
+            time.sleep(1.0)
+            floors = {rate: run_rate(transport, keys, rate, floor_duration) for rate in RATES_HZ}
+        with Supervisor(echo=False) as sup:
+            sup.start("hubo", "hubo", "--backend", "sim", "--zenoh-port", str(port))
+            sup.start("solver", "solver", "--zenoh-port", str(port))
+            sup.wait_ready()
             with LivelinessMonitor(transport, keys) as monitor:
                 monitor.wait_for("solver", "main", 20.0)
                 monitor.wait_for("hubo", "arm", 20.0)
             time.sleep(1.0)
-            return [run_rate(transport, keys, rate, duration) for rate in RATES_HZ]
+            rows = [run_rate(transport, keys, rate, duration) for rate in RATES_HZ]
+    for row in rows:
+        floor = floors[row["rate_hz"]]
+        row.update(floor_p50_us=floor["p50_us"], floor_p99_us=floor["p99_us"], floor_max_us=floor["max_us"])
+    return rows
 
 
 def describe(rows: list[dict]) -> str:
-    lines = [f"{'rate Hz':>8} {'p50 us':>8} {'p99 us':>8} {'max us':>9} {'sent':>7} {'received':>9}"]
+    head = ["rate Hz", "p50 us", "p99 us", "max us", "sent", "received", "skipped", "floor p50", "floor p99", "steal %"]
+    keys = ["rate_hz", "p50_us", "p99_us", "max_us", "sent", "received", "skipped", "floor_p50_us", "floor_p99_us", "steal_pct"]
+    lines = [" ".join(f"{h:>9}" for h in head)]
     for r in rows:
-        lines.append(f"{r['rate_hz']:>8} {r['p50_us']:>8} {r['p99_us']:>8} {r['max_us']:>9} {r['sent']:>7} {r['received']:>9}")
+        lines.append(" ".join(f"{str(r.get(k)):>9}" for k in keys))
     lines.append("targets: p99 <= 2000 us and received == sent at both rates")
+    lines.append("floor: the same path through an echo peer with no solver tick, measured just before (this machine's share)")
     return "\n".join(lines)

@@ -12,7 +12,7 @@ import sdc.bench
 
 def _section_names() -> list[str]:
     """Module names in sdc/bench/ (each module's KEY is its name), without importing them: ``sdc`` starts fast."""
-    return sorted(info.name for info in pkgutil.iter_modules(sdc.bench.__path__))
+    return sorted(info.name for info in pkgutil.iter_modules(sdc.bench.__path__) if not info.name.startswith("_"))  # _x: helpers
 
 
 def register(subparsers) -> argparse.ArgumentParser:
