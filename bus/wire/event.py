@@ -29,6 +29,8 @@ class EventKind:
     HUBO_DEVICE_ERROR = "hubo.device_error"
     PAYLOAD_REJECTED = "payload.rejected"
     """A payload on a key failed validation (detail: key, reason, count since the last report)."""
+    SOLVER_BEHIND = "solver.behind"
+    """The solver skipped hand samples that queued too long (detail: skipped since the last report, skipped_total)."""
     PEER_LOST = "peer.lost"
     PEER_FOUND = "peer.found"
 

@@ -136,10 +136,8 @@ class SolverNode:
                 self._control(control)
 
     def _on_robot_state(self, key: str, payload: bytes) -> None:
-        if self.mode != "waiting_for_robot":
-            return  # only the first state matters; not decoding the 100 Hz stream spares the GIL
-        state = self.reporter.decode(key, payload, JointState)
-        if state is None:
+        state = self.reporter.decode(key, payload, JointState)  # every payload is checked: a bad one is reported
+        if state is None or self.mode != "waiting_for_robot":
             return
         with self._lock:
             if self.mode == "waiting_for_robot":

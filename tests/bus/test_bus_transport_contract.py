@@ -7,7 +7,7 @@ import pytest
 from bus import MemoryHub, MemoryTransport, TransportError, ZenohSettings
 from bus.errors import KeyExprError
 from bus.rig_config import LivelinessSettings
-from bus_helpers import Recorder, free_port, wait_until
+from helpers import Recorder, free_port, wait_until
 
 
 @pytest.fixture(params=["memory", "zenoh"])

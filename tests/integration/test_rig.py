@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -24,13 +23,9 @@ from bus.zenoh_transport import ZenohTransport
 from sdc.supervisor import Supervisor
 from solver.robot import load_arm_model
 
+from helpers import free_port
+
 QUAT = np.array([0.0, 0.0, 0.0, 1.0])
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class Bus:
@@ -80,7 +75,7 @@ class Bus:
 
 @pytest.fixture
 def rig():
-    port = _free_port()
+    port = free_port()
     with Supervisor(echo=False) as sup:
         sup.start("hubo", "hubo", "--backend", "sim", "--zenoh-port", str(port))
         sup.start("solver", "solver", "--zenoh-port", str(port))
@@ -109,7 +104,7 @@ def _reset(bus: Bus, task: str) -> None:
 
 
 def test_a_full_simulated_trial_completes_across_processes():
-    port = _free_port()
+    port = free_port()
     with Supervisor(echo=False) as sup:
         for name, args in (("hubo", ("hubo", "--backend", "sim")), ("solver", ("solver",)), ("mocap", ("mocap", "--backend", "synthetic"))):
             sup.start(name, *args, "--zenoh-port", str(port))
@@ -220,7 +215,7 @@ def test_malformed_nan_and_oversized_payloads_on_every_key_are_rejected_and_no_p
 
 
 def test_sdc_demo_leaves_nothing_running_after_ctrl_c():
-    port = _free_port()
+    port = free_port()
     demo = subprocess.Popen([sys.executable, "-m", "sdc", "demo", "--zenoh-port", str(port), "--trials", "1"],
                             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     lines: list[str] = []

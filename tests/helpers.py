@@ -1,0 +1,42 @@
+"""Helpers shared by every test folder (``tests/`` is on pytest's ``pythonpath``): free ports, polling, recorders."""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on right now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_until(predicate, timeout_s: float = 3.0, interval_s: float = 0.005) -> bool:
+    """Poll ``predicate`` until true or ``timeout_s`` (s) passes; returns its last value."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(interval_s)
+    return bool(predicate())
+
+
+class Recorder:
+    """A thread-safe callback that records its calls with their arrival time (monotonic s)."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple] = []
+        self.times: list[float] = []
+        self._lock = threading.Lock()
+
+    def __call__(self, *args) -> None:
+        with self._lock:
+            self.calls.append(args)
+            self.times.append(time.monotonic())
+
+    def snapshot(self) -> list[tuple]:
+        with self._lock:
+            return list(self.calls)
