@@ -145,7 +145,7 @@ class MimicrySettings(_Section):
 class SolverSettings(_Section):
     """The solver node's real-time guard."""
 
-    max_input_lag_s: float = pydantic.Field(default=0.02, gt=0.0, le=1.0)
+    max_input_lag_s: float = pydantic.Field(default=0.05, gt=0.0, le=1.0)
     """A hand sample that reaches the solver this much later than the quickest recent one did (it
     queued behind slow ticks) is skipped, never commanded (s): the arm never follows a stale hand."""
 

@@ -43,7 +43,7 @@ mimicry:
   translation_scale: 1.0          # robot displacement per hand displacement (m/m)
 
 solver:
-  max_input_lag_s: 0.02          # skip a hand sample that queued this much longer than the quickest recent one (s)
+  max_input_lag_s: 0.05          # skip a hand sample that queued this much longer than the quickest recent one (s)
 
 liveliness:
   lease_s: 1.0                    # a hung process is dropped after at most this (s); a killed one in ms
