@@ -216,8 +216,7 @@ class SolverNode:
     # -- outputs ---------------------------------------------------------------------------------------
     def _publish_command(self, sample: HandSample) -> None:
         self.command_seq += 1
-        command = JointCommand(seq=sample.seq, t_ns=sample.t_ns, q=self.tracker.q, gripper=self.gripper)
-        self._pub_cmd.put(command.to_bytes())
+        self._pub_cmd.put(JointCommand.encode(sample.seq, sample.t_ns, self.tracker.q, self.gripper))
         self.samples_processed += 1
 
     def _publish_display(self, rs, sample: HandSample, total_s: float) -> None:

@@ -207,3 +207,13 @@ def test_header_layout_is_documented():
     assert codec.HEADER.size == 20
     data = _samples()["command"].to_bytes()
     assert data[:2] == b"SD" and data[2] == codec.PayloadType.JOINT_COMMAND and data[3] == 1
+
+
+def test_joint_command_encode_is_the_wire_form_and_refuses_what_the_constructor_refuses():
+    q = np.linspace(-1.0, 1.0, 7)
+    assert JointCommand.encode(5, 7, q, 0.5) == JointCommand(seq=5, t_ns=7, q=q, gripper=0.5).to_bytes()
+    assert JointCommand.from_bytes(JointCommand.encode(5, 7, q, 0.5)).seq == 5
+    for seq, q_bad, gripper, match in [(1, np.full(7, np.nan), 0.0, "finite"), (1, q, 1.5, "gripper"),
+                                       (-1, q, 0.0, "seq"), (1, np.zeros(6), 0.0, "shape"), (1, q, float("nan"), "gripper")]:
+        with pytest.raises(WireError, match=match):
+            JointCommand.encode(seq, 1, q_bad, gripper)
