@@ -21,6 +21,7 @@ import time
 from bus import EventKind, HoldReason, JointCommand, JointState, RigKeys, TrialControl, WireError, now_ns
 from bus.reporter import EventReporter
 from bus.transport import Transport
+from robot_bridge.fixed_rate import BackgroundLoop, FixedRate
 from robot_bridge.hubo.backends.backend import HuboBackend
 from robot_bridge.hubo.errors import DeviceError, HuboError
 from robot_bridge.hubo.limits import JointLimits
@@ -32,7 +33,7 @@ RECONNECT_PERIOD_S = 1.0
 """Wait between two device reconnection attempts (s)."""
 
 
-class HuboBridge:
+class HuboBridge(BackgroundLoop):
     """Runs one Hubo device on the bus (see the module docstring)."""
 
     def __init__(
@@ -65,8 +66,8 @@ class HuboBridge:
         self.safety: SafetyFilter | None = None
         self._seq = 0
         self._last_reason = HoldReason.NO_COMMAND
-        self._thread: threading.Thread | None = None
         self._stop = threading.Event()
+        self.thread_name = f"hubo-{name}"
         self.ticks = 0
         """Ticks run so far."""
         self.token = transport.declare_liveliness(keys.alive("hubo", name))
@@ -183,15 +184,16 @@ class HuboBridge:
         """Run the loop until ``stop`` is set (or :meth:`close`)."""
         stop = stop or self._stop
         connected = False
-        next_tick = time.monotonic()
-        last = next_tick
+        schedule = FixedRate(self.period_s)
+        last = time.monotonic()
         while not stop.is_set() and not self._stop.is_set():
             if not connected:
                 connected = self._connect_device()
                 if not connected:
                     stop.wait(RECONNECT_PERIOD_S)
                     continue
-                last = next_tick = time.monotonic()
+                schedule.restart()
+                last = time.monotonic()
             now = time.monotonic()
             try:
                 self._tick(now - last)
@@ -205,24 +207,11 @@ class HuboBridge:
             except Exception:  # noqa: BLE001 - the loop must keep the arm safe; log and go on
                 log.exception("hubo bridge tick failed")
             last = now
-            next_tick += self.period_s
-            delay = next_tick - time.monotonic()
-            if delay < -self.period_s:  # fell behind by more than a tick: restart the schedule
-                next_tick = time.monotonic()
-            elif delay > 0:
-                stop.wait(delay)
-
-    def start(self) -> "HuboBridge":
-        """Run the loop on a background thread."""
-        self._thread = threading.Thread(target=self.run, name=f"hubo-{self.name}", daemon=True)
-        self._thread.start()
-        return self
+            schedule.wait(stop)
 
     def close(self) -> None:
         """Stop the loop, undeclare everything, close the device (idempotent)."""
-        self._stop.set()
-        if self._thread is not None and self._thread is not threading.current_thread():
-            self._thread.join(timeout=2.0)
+        self._stop_loop()
         for sub in self._subs:
             sub.close()
         self._state_pub.close()

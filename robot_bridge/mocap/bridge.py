@@ -20,13 +20,14 @@ import time
 from bus import EventKind, HandSample, RigKeys, now_ns
 from bus.reporter import EventReporter
 from bus.transport import Transport
+from robot_bridge.fixed_rate import BackgroundLoop, FixedRate
 from robot_bridge.mocap.backends.backend import MocapBackend
 from robot_bridge.mocap.errors import MocapError
 
 log = logging.getLogger("robot_bridge.mocap")
 
 
-class MocapBridge:
+class MocapBridge(BackgroundLoop):
     """Publishes a backend's samples on the bus (see the module docstring)."""
 
     def __init__(
@@ -62,7 +63,7 @@ class MocapBridge:
         self._latest: HandSample | None = None
         self._tracking: bool | None = None
         self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self.thread_name = f"mocap-{self.name}"
         self.token = transport.declare_liveliness(keys.alive("mocap", name))
         self._pub = transport.declare_publisher(keys.mocap_hand, **vars(keys.delivery(keys.mocap_hand)))
 
@@ -99,30 +100,17 @@ class MocapBridge:
         stop = stop or self._stop
         self.backend.connect()
         self._connected = True
-        next_tick = time.monotonic()
+        schedule = FixedRate(self.period_s)
         while not stop.is_set() and not self._stop.is_set():
             try:
                 self._tick()
             except Exception:  # noqa: BLE001 - keep publishing; a backend hiccup must not end the bridge
                 log.exception("mocap bridge tick failed")
-            next_tick += self.period_s
-            delay = next_tick - time.monotonic()
-            if delay < -self.period_s:
-                next_tick = time.monotonic()
-            elif delay > 0:
-                stop.wait(delay)
-
-    def start(self) -> "MocapBridge":
-        """Run on a background thread."""
-        self._thread = threading.Thread(target=self.run, name=f"mocap-{self.name}", daemon=True)
-        self._thread.start()
-        return self
+            schedule.wait(stop)
 
     def close(self) -> None:
         """Stop, close the backend, undeclare everything (idempotent)."""
-        self._stop.set()
-        if self._thread is not None and self._thread is not threading.current_thread():
-            self._thread.join(timeout=2.0)
+        self._stop_loop()
         self.backend.close()
         self._pub.close()
         self.token.close()
