@@ -103,7 +103,7 @@ def test_hubo_rejects_nan_malformed_and_oversized_payloads_and_stays_alive(hubo)
     assert wait_until(lambda: proc.log_contains("rejected a payload on sdc/it/trial/control"), 5.0)
     assert wait_until(lambda: sum("arm rejected a payload on sdc/it/robot/command" in line for line in proc.lines) == 5, 5.0), "\n".join(proc.lines)
     for needle in ("must be finite", "shorter than the 20-byte header", "is 83 bytes", "is 200084 bytes", "bad magic", "exceeds the maximum 65536", "Invalid JSON", "Extra inputs"):
-        assert proc.log_contains(needle), needle
+        assert wait_until(lambda: proc.log_contains(needle), 3.0), needle  # the payloads arrive in any order
     # The bridge logs a rejection before it publishes the event: wait for the events themselves.
     expected = {KEYS.robot_command, KEYS.trial_control}
     assert wait_until(lambda: {e.detail["key"] for e in _events(events, "payload.rejected")} == expected, 3.0), \
