@@ -59,7 +59,7 @@ class HuboBridge(BackgroundLoop):
         self.watchdog_timeout_s = watchdog_timeout_s
         self.clock = clock
         """Monotonic clock (s) of the safety filter's watchdog; inject a simulated one for lockstep runs."""
-        self._step_connected = False
+        self._connected = False
         self.source = f"hubo/{name}"
         self.reporter = EventReporter(transport, keys, self.source)
         self._lock = threading.Lock()
@@ -165,15 +165,19 @@ class HuboBridge(BackgroundLoop):
         False when the device is not connected (reported; the next call tries again). Do not mix with
         :meth:`run`/:meth:`start` on the same bridge.
         """
-        if not self._step_connected:
-            self._step_connected = self._connect_device()
-            if not self._step_connected:
+        if not self._connected:
+            self._connected = self._connect_device()
+            if not self._connected:
                 return False
+        return self._tick_once(dt_s)
+
+    def _tick_once(self, dt_s: float) -> bool:
+        """One tick; False (reported, to reconnect) when the device failed."""
         try:
             self._tick(dt_s)
             self.ticks += 1
         except DeviceError as exc:
-            self._step_connected = False
+            self._connected = False
             self._last_reason = HoldReason.DEVICE_ERROR
             self.reporter.event(EventKind.HUBO_DEVICE_ERROR, f"{self.backend.name} device failed: {exc}; reconnecting",
                                 level="error", backend=self.backend.name)
@@ -183,27 +187,20 @@ class HuboBridge(BackgroundLoop):
     def run(self, stop: threading.Event | None = None) -> None:
         """Run the loop until ``stop`` is set (or :meth:`close`)."""
         stop = stop or self._stop
-        connected = False
         schedule = FixedRate(self.period_s)
         last = time.monotonic()
         while not stop.is_set() and not self._stop.is_set():
-            if not connected:
-                connected = self._connect_device()
-                if not connected:
+            if not self._connected:
+                self._connected = self._connect_device()
+                if not self._connected:
                     stop.wait(RECONNECT_PERIOD_S)
                     continue
                 schedule.restart()
                 last = time.monotonic()
             now = time.monotonic()
             try:
-                self._tick(now - last)
-                self.ticks += 1
-            except DeviceError as exc:
-                connected = False
-                self._last_reason = HoldReason.DEVICE_ERROR
-                self.reporter.event(EventKind.HUBO_DEVICE_ERROR, f"{self.backend.name} device failed: {exc}; reconnecting",
-                                    level="error", backend=self.backend.name)
-                continue
+                if not self._tick_once(now - last):
+                    continue  # reconnect at once
             except Exception:  # noqa: BLE001 - the loop must keep the arm safe; log and go on
                 log.exception("hubo bridge tick failed")
             last = now
