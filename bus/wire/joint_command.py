@@ -49,7 +49,7 @@ class JointCommand:
         """The wire form of ``JointCommand(seq, t_ns, q, gripper)`` without building one (the solver's
         hot path: ~4 us instead of ~20 us); the same checks, the same errors."""
         values = q.tolist() if isinstance(q, np.ndarray) and q.shape == (N_JOINTS,) else None
-        if (values is None or type(seq) is not int or type(t_ns) is not int or not 0 <= seq <= U64_MAX
+        if (values is None or not isinstance(gripper, (int, float)) or type(seq) is not int or type(t_ns) is not int or not 0 <= seq <= U64_MAX
                 or not 0 <= t_ns <= U64_MAX or not all(map(math.isfinite, values)) or not 0.0 <= gripper <= 1.0):
             return JointCommand(seq=seq, t_ns=t_ns, q=q, gripper=gripper).to_bytes()  # raises the WireError
         return pack_header(PayloadType.JOINT_COMMAND, VERSION, seq, t_ns) + _BODY.pack(*values, float(gripper))

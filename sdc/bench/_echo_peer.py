@@ -31,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
 
         def on_hand(key: str, payload: bytes) -> None:
             sample = HandSample.from_bytes(payload)
-            pub.put(JointCommand(seq=sample.seq, t_ns=sample.t_ns, q=q).to_bytes())
+            pub.put(JointCommand.encode(sample.seq, sample.t_ns, q, 0.0))  # as the solver does
 
         transport.subscribe(keys.mocap_hand, on_hand)
         token = transport.declare_liveliness(keys.alive("solver", "echo"))

@@ -54,7 +54,7 @@ def steal_pct(before, after) -> float | None:
 
 
 def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
-    from bus import Event, HandSample, JointCommand, TrialControl, now_ns
+    from bus import Event, EventKind, HandSample, JointCommand, TrialControl, now_ns
 
     received: dict[int, int] = {}
     skipped = [0]
@@ -68,7 +68,7 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
 
     def on_event(key, payload):
         event = Event.from_bytes(payload)
-        if event.kind == "solver.behind":
+        if event.kind == EventKind.SOLVER_BEHIND:
             skipped[0] += int(event.detail.get("skipped", 0))
 
     sub = transport.subscribe(keys.robot_command, on_command)

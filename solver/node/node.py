@@ -31,7 +31,7 @@ import time
 
 import numpy as np
 
-from bus import HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl, now_ns
+from bus import EventKind, HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl, now_ns
 from bus.liveliness import LivelinessMonitor
 from bus.reporter import EventReporter
 from bus.rig_config import RigConfig
@@ -243,7 +243,7 @@ class SolverNode:
     def _report_behind(self, now: float, *, force: bool = False) -> None:
         """``solver.behind`` with the samples skipped since the last one: at most once a second, or now."""
         if self._skipped_unreported and (force or now - self._behind_reported_at >= 1.0):
-            self.reporter.event("solver.behind", f"skipped {self._skipped_unreported} hand sample(s) that queued more than "
+            self.reporter.event(EventKind.SOLVER_BEHIND, f"skipped {self._skipped_unreported} hand sample(s) that queued more than "
                                 f"{self.lag_guard.max_lag_s * 1e3:.0f} ms behind slow ticks", level="warning",
                                 skipped=self._skipped_unreported, skipped_total=self.lag_guard.skipped)
             self._behind_reported_at = now

@@ -217,3 +217,8 @@ def test_joint_command_encode_is_the_wire_form_and_refuses_what_the_constructor_
                                        (-1, q, 0.0, "seq"), (1, np.zeros(6), 0.0, "shape"), (1, q, float("nan"), "gripper")]:
         with pytest.raises(WireError, match=match):
             JointCommand.encode(seq, 1, q_bad, gripper)
+
+
+def test_joint_command_encode_names_a_gripper_that_is_not_a_number():
+    with pytest.raises(WireError, match="gripper must be a number"):
+        JointCommand.encode(1, 1, np.zeros(7), None)
