@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.statistics import TestResult
+from server.atomic_file import atomic_file
 
 WHISKERS = 1.5
 """Tukey's whiskers: 1.5 x the interquartile range."""
@@ -79,6 +80,7 @@ def save_png(fig, path: str | Path, dpi: int = 120) -> Path:
     plt = _pyplot()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+    with atomic_file(path, "wb") as f:
+        fig.savefig(f, dpi=dpi, format="png")
     plt.close(fig)
     return path

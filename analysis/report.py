@@ -8,6 +8,7 @@ from collections import Counter
 from pathlib import Path
 
 from analysis.statistics import MIN_GROUP_N
+from server.summary import write_atomic
 
 CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}table{border-collapse:collapse;margin:.5em 0 1.5em}
 td,th{border:1px solid #bbb;padding:3px 8px;font-size:13px;text-align:left}th{background:#eee}.sim{background:#fff3cd;
@@ -151,5 +152,5 @@ def write_report(result, path: Path) -> Path:
     h.append("<h2>Files</h2><ul>" + "".join(f'<li><a href="{_e(f.name)}">{_e(f.name)}</a></li>' for f in result.files
                                              if f.parent == out) + "</ul>")
     h.append("</body></html>")
-    path.write_text("\n".join(h))
+    write_atomic(path, "\n".join(h))
     return path

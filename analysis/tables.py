@@ -7,6 +7,8 @@ import json
 from pathlib import Path
 from typing import Iterable
 
+from server.atomic_file import atomic_file
+
 
 def _cell(value):
     if value is None:
@@ -21,7 +23,7 @@ def _cell(value):
 def write_csv(path: str | Path, columns: list[str], rows: Iterable[dict]) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
+    with atomic_file(path, "w", newline="") as f:  # a reader never sees half a table
         writer = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
         writer.writeheader()
         for row in rows:

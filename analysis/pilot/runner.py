@@ -30,7 +30,7 @@ from analysis.pilot.learning_model import LearningModel, assistance_of
 from analysis.pilot.responses import ResponseModel
 from analysis.session_data import PILOT_FILE
 from server import FakeClock, Session, TrialRecorder
-from server.summary import measure_time, performance
+from server.summary import measure_time, performance, write_atomic
 from studies import Study, load_study
 from studies.schema import StudyModel
 
@@ -175,7 +175,7 @@ def run_pilot(out: str | Path, settings: PilotSettings, *, learning: LearningMod
         "response_model": {"assumptions": (sys.modules[ResponseModel.__module__].__doc__ or "").strip(),
                            "parameters": responses.parameters()},
     }
-    (out / PILOT_FILE).write_text(json.dumps(pilot_info, indent=2))
+    write_atomic(out / PILOT_FILE, json.dumps(pilot_info, indent=2))
     try:
         session.add_note("Simulated pilot (sdc pilot): simulated participants on the simulated rig; see pilot.json "
                          "for the models' assumptions. Not data about people.")
@@ -191,7 +191,7 @@ def run_pilot(out: str | Path, settings: PilotSettings, *, learning: LearningMod
         result.wall_s = time.perf_counter() - wall0
         pilot_info["speed"] = {"simulated_s": round(result.simulated_s, 3), "wall_s": round(result.wall_s, 3),
                                "simulated_s_per_wall_s": round(result.speedup, 2), "attempts": result.trials}
-        (out / PILOT_FILE).write_text(json.dumps(pilot_info, indent=2))
+        write_atomic(out / PILOT_FILE, json.dumps(pilot_info, indent=2))
         session.close()
         rig.close()
     say(f"done: {result.trials} attempts, {result.simulated_s:.0f} s simulated in {result.wall_s:.1f} s "
