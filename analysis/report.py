@@ -50,6 +50,13 @@ def _tests_table(tests) -> str:
     return _table(["test", "comparison", "status", "statistic", "df", "p", "p (Bonferroni)", "marker", "n", "note"], rows)
 
 
+def _measure_section(result, measure: str, title: str, labels) -> str:
+    """One measure's heading, its per-condition table and its tests."""
+    return "\n".join([f"<h3>{_e(title)}</h3>",
+                      _groups_table([g for g in result.groups if g.measure == measure], labels),
+                      _tests_table(result.tests_of(measure))])
+
+
 def _groups_table(groups, labels) -> str:
     return _table(["condition", "n", "mean", "SD", "median"],
                   [[_e(labels.get(g.condition, g.condition)), _e(g.n), _f(g.mean), _f(g.sd), _f(g.median)] for g in groups])
@@ -125,10 +132,7 @@ def write_report(result, path: Path) -> Path:
     h.append("<h2>Objective: learning per task</h2>")
     h.append(_img(out, "objective.png", "Tukey boxplots of L per task"))
     for task in data.tasks:
-        measure = f"L {task}"
-        h.append(f"<h3>{_e(study.tasks[task].title)}</h3>")
-        h.append(_groups_table([g for g in result.groups if g.measure == measure], labels))
-        h.append(_tests_table(result.tests_of(measure)))
+        h.append(_measure_section(result, f"L {task}", study.tasks[task].title, labels))
     h.append("<h2>Subjective: questionnaire scales</h2>")
     if study.questionnaire is not None:
         inverted = [f"q{i + 1}" for i, it in enumerate(study.questionnaire.items) if it.inverted]
@@ -139,10 +143,7 @@ def write_report(result, path: Path) -> Path:
                         [[_e(r.scale), _e(r.items), _e(r.complete_cases), _f(r.alpha), _e(r.note)] for r in result.reliability]))
         h.append(_img(out, "subjective.png", "Tukey boxplots of the questionnaire scales"))
         for scale in result.scales:
-            measure = f"scale {scale}"
-            h.append(f"<h3>{_e(scale.replace('_', ' '))}</h3>")
-            h.append(_groups_table([g for g in result.groups if g.measure == measure], labels))
-            h.append(_tests_table(result.tests_of(measure)))
+            h.append(_measure_section(result, f"scale {scale}", scale.replace("_", " "), labels))
     h.append("<h2>Missing data and how it was handled</h2>")
     if result.missing:
         h.append(_table(["measure", "participant", "what was missing", "handling"],
