@@ -42,6 +42,6 @@ class Display:
             f'font-family:system-ui,sans-serif;">'
             f'<div class="sdc-big" style="font-size:{size};font-weight:700;line-height:1.05;color:{color};'
             f'font-variant-numeric:tabular-nums;">{html.escape(self.big)}</div>'
-            f'<div class="sdc-caption" style="font-size:calc({size} / 5);min-font-size:14px;color:#495057;">'
+            f'<div class="sdc-caption" style="font-size:max(14px, calc({size} / 5));color:#495057;">'
             f"{html.escape(self.caption)}</div></div>"
         )
