@@ -69,3 +69,16 @@ def test_unknown_names_list_the_known_ones():
         study.trial_setting("sdc", 7)
     with pytest.raises(StudyError, match="unknown study 'nope'; known: paper_hri2018"):
         load_study("nope")
+
+
+def test_the_cli_default_study_is_the_library_default():
+    import argparse
+
+    from sdc.study_argument import DEFAULT_STUDY, add_study_argument
+    from studies import DEFAULT_STUDY as LIBRARY_DEFAULT
+
+    assert DEFAULT_STUDY == LIBRARY_DEFAULT
+    parser = argparse.ArgumentParser()
+    add_study_argument(parser)
+    assert parser.parse_args([]).study == LIBRARY_DEFAULT
+    assert parser.parse_args(["--study", "x.yaml"]).study == "x.yaml"

@@ -8,6 +8,8 @@ import sys
 
 
 def register(subparsers) -> argparse.ArgumentParser:
+    from sdc.study_argument import add_study_argument
+
     parser = subparsers.add_parser(
         "calibrate",
         help="match each SDC w1 of the schedule to a virtual-fixture k_u (same mean deviation, simulated participants)",
@@ -20,7 +22,7 @@ def register(subparsers) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--task", required=True, help="toy_on_peg, pouring or stirring (or a task of --study)")
-    parser.add_argument("--study", default="paper_hri2018", help="study name in studies/ or a path")
+    add_study_argument(parser)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="simulated participants' seeds (default 0 1 2)")
     parser.add_argument("--grid", type=int, default=11, metavar="N", help="k_u grid points over [0, 1] (default 11)")
     parser.add_argument("--arm", action="store_true", help="drive the DRC-Hubo+ arm through IK (slower; default: perfect robot)")

@@ -48,6 +48,7 @@ def announce(app, *, headline: str) -> None:
 
 def register(subparsers) -> argparse.ArgumentParser:
     from bus.process import add_bus_arguments
+    from sdc.study_argument import add_study_argument
 
     parser = subparsers.add_parser(
         "console",
@@ -60,7 +61,7 @@ def register(subparsers) -> argparse.ArgumentParser:
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--study", default="paper_hri2018", help="study for a new session (name or file)")
+    add_study_argument(parser, "study for a new session: name in studies/ or a path to a study file")
     add_console_arguments(parser, data_default="data/session")
     add_bus_arguments(parser)
     parser.set_defaults(func=_run)

@@ -7,6 +7,8 @@ import sys
 
 
 def register(subparsers) -> argparse.ArgumentParser:
+    from sdc.study_argument import add_study_argument
+
     parser = subparsers.add_parser(
         "demo",
         help="the simulated rig (participant, solver, Hubo) with the console in the browser",
@@ -30,7 +32,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--trials", default="1,2,3,4,5,6", help="--headless: comma-separated trial numbers (default all six)")
     parser.add_argument("--seed", type=int, default=1, help="simulated participant's seed")
     parser.add_argument("--zenoh-port", type=int, default=7447, help="loopback rendezvous port (default 7447)")
-    parser.add_argument("--study", default="paper_hri2018", help="study name or file")
+    add_study_argument(parser)
     add_console_arguments(parser, data_default="data/demo-session")
     parser.set_defaults(func=_run)
     return parser

@@ -6,6 +6,8 @@ import argparse
 
 
 def register(subparsers) -> argparse.ArgumentParser:
+    from sdc.study_argument import add_study_argument
+
     parser = subparsers.add_parser(
         "pilot",
         help="run a whole simulated study (simulated participants, real session server and rig) into a session directory",
@@ -23,7 +25,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--participants", type=int, required=True, metavar="N", help="number of simulated participants")
     parser.add_argument("--seed", type=int, default=1, help="session seed: assignment, participants, answers (default 1)")
     parser.add_argument("--out", metavar="SESSION_DIR", help="new session directory (default data/pilot-s<SEED>-n<N>)")
-    parser.add_argument("--study", default="paper_hri2018", help="study name in studies/ or a path (default paper_hri2018)")
+    add_study_argument(parser)
     parser.add_argument("--tasks", nargs="+", metavar="TASK", help="only these tasks (fast runs), e.g. --tasks toy_on_peg")
     parser.add_argument("--time-limit", type=float, metavar="S", help="override the trial time limit t_max (s)")
     parser.add_argument("--countdown", type=int, metavar="S", help="override the countdown (s)")

@@ -7,6 +7,8 @@ import json
 
 
 def register(subparsers) -> argparse.ArgumentParser:
+    from sdc.study_argument import add_study_argument
+
     parser = subparsers.add_parser(
         "simulate",
         help="run one simulated trial and print its measures",
@@ -17,7 +19,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--trial", type=int, required=True, help="trial number 1..6 of the condition's schedule")
     parser.add_argument("--seed", type=int, default=0, help="simulated participant's seed (default 0)")
     parser.add_argument("--skill", type=float, default=None, help="participant skill 0..1 (default: drawn from the seed)")
-    parser.add_argument("--study", default="paper_hri2018", help="study name in studies/ or a path to a study file")
+    add_study_argument(parser)
     parser.add_argument("--no-arm", action="store_true", help="a perfect robot (tool = command) instead of the DRC-Hubo+ arm through IK")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=_run)

@@ -7,6 +7,7 @@ import argparse
 
 def register(subparsers) -> argparse.ArgumentParser:
     from bus.process import add_bus_arguments
+    from sdc.study_argument import add_study_argument
 
     parser = subparsers.add_parser(
         "solver",
@@ -18,7 +19,7 @@ def register(subparsers) -> argparse.ArgumentParser:
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--study", default="paper_hri2018", help="study name in studies/ or a path to a study file")
+    add_study_argument(parser)
     parser.add_argument("--name", default="main", help="node name for alive/solver/<name> (default main)")
     parser.add_argument("--display-rate", type=float, default=50.0, metavar="HZ", help="solver/state rate (default 50)")
     add_bus_arguments(parser)
