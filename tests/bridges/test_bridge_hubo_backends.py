@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import json
-import socket
 import socketserver
 import threading
 
 import numpy as np
 import pytest
 
+from helpers import free_port
 from robot_bridge.hubo import DeviceError, JointLimits, RealHubo, SimHubo
 
 LIMITS = JointLimits(lower=-np.ones(7), upper=np.ones(7), velocity=np.full(7, 1.5))
@@ -111,9 +111,7 @@ def test_real_adapter_round_trip(server):
 
 
 def test_real_adapter_errors_are_device_errors():
-    with socket.socket() as s:  # a port with nothing listening
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    port = free_port()  # nothing listens there
     with pytest.raises(DeviceError, match="cannot reach"):
         RealHubo("127.0.0.1", port, joint_names=LIMITS.names).connect()
     for kwargs, needle in (({"hello_ok": False}, "refused"), ({"reply_garbage": True}, "not JSON"), ({"silent": True}, "did not answer")):
