@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 
 from solver.errors import SolverError
+from solver.kernels.mimicry_map import hand_to_point6
 from solver.rotations import quat_to_matrix
 from solver.validation import finite_array, number_in
 
@@ -57,6 +58,7 @@ class MimicryMapping:
         """s: tool metres per hand metre (> 0)."""
         self._hand0: tuple[np.ndarray, np.ndarray] | None = None
         self._tool0: tuple[np.ndarray, np.ndarray] | None = None
+        self._fused = None  # (R_ref, p0, t0, C, B) of point6_trusted, rebuilt by start()
 
     @classmethod
     def from_calibration(cls, calibration: MimicryCalibration) -> MimicryMapping:
@@ -78,6 +80,7 @@ class MimicryMapping:
             finite_array("robot_tool_position", robot_tool_position, (3,)).copy(),
             as_rotation_matrix("robot_tool_rotation", robot_tool_rotation),
         )
+        self._fused = None
 
     def map(self, hand_position, hand_rotation) -> tuple[np.ndarray, np.ndarray]:
         """Tool goal (position (3,) m, rotation (3, 3)) in the task frame for the current hand pose."""
@@ -95,6 +98,22 @@ class MimicryMapping:
         (p0, R0), (t0, T0) = self._poses()
         C = self.rotation_mocap_to_robot
         return t0 + self.translation_scale * (C @ (hand_position - p0)), C @ (hand_rotation @ R0.T) @ C.T @ T0
+
+    def point6_trusted(self, hand_position: np.ndarray, hand_quat_xyzw: np.ndarray, reference_rotation: np.ndarray) -> np.ndarray:
+        """The mapped tool pose as the 6D point ``[p, log(R R_ref^T)]`` (m, rad), in one compiled call.
+
+        For the control loop, like :meth:`map_trusted`: finite float64 ``hand_position`` (3,) and a
+        unit ``hand_quat_xyzw`` (4,) from a decoded wire sample. ``reference_rotation`` (3, 3) is the
+        task's ``R_ref``; it must not change in place while the mapping is in use.
+        """
+        if self._fused is None or self._fused[0] is not reference_rotation:
+            (p0, R0), (t0, T0) = self._poses()
+            C = self.rotation_mocap_to_robot
+            self._fused = (reference_rotation, p0, t0, C, np.ascontiguousarray(R0.T @ C.T @ T0 @ reference_rotation.T))
+        _, p0, t0, C, B = self._fused
+        out = np.empty(6)
+        hand_to_point6(hand_position, hand_quat_xyzw, p0, t0, self.translation_scale, C, B, out)
+        return out
 
     def unmap(self, tool_position, tool_rotation) -> tuple[np.ndarray, np.ndarray]:
         """Hand pose (position (3,) m, rotation (3, 3)) in the mocap frame that maps to this tool pose."""

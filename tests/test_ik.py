@@ -300,7 +300,7 @@ def test_study_circle_is_reachable_everywhere(model, ik, R_start):
 
 
 def test_log3_matches_scipy_near_zero_and_near_pi():
-    from solver.robot.ik_kernel import log3
+    from solver.kernels.so3 import log3
 
     rng = np.random.default_rng(9)
     out = np.empty(3)

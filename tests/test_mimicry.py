@@ -90,6 +90,30 @@ def test_map_and_unmap_are_inverse():
         np.testing.assert_allclose(again_R, tool_R, atol=1e-12)
 
 
+def test_point6_trusted_equals_map_then_log_relative_to_the_reference():
+    """The fused control-loop path gives the 6D point [p, log(R R_ref^T)] of map(), near pi too."""
+    import pinocchio as pin
+
+    rng = np.random.default_rng(9)
+    m = _mapping(Rotation.random(random_state=2).as_matrix(), 1.3)
+    reference = Rotation.random(random_state=3).as_matrix()
+    for k in range(60):
+        hand_p = HAND0 + rng.normal(scale=0.2, size=3)
+        rot = Rotation.random(random_state=int(rng.integers(1 << 30)))
+        if k % 10 == 0:  # a tool rotation of almost pi from the reference: log3's delicate branch
+            target = Rotation.from_rotvec([0.0, np.pi - 1e-5, 0.0]).as_matrix() @ reference
+            tool_R = target
+            hand_R = m.unmap(TOOL0, tool_R)[1]
+            rot = Rotation.from_matrix(hand_R)
+        quat = rot.as_quat() * (1.0 + 1e-4)  # a wire quaternion is renormalised on the way
+        p, R = m.map(hand_p, rot.as_matrix())
+        expected = np.concatenate([p, pin.log3(R @ reference.T)])
+        # near pi the axis comes from the matrix's symmetric part: ~1e-8 rad, as in the IK's own errors
+        np.testing.assert_allclose(m.point6_trusted(hand_p, quat, reference), expected, atol=1e-7 if k % 10 == 0 else 1e-9)
+    m.start(HAND0 + 0.1, HAND_R0, TOOL0, TOOL_R0)  # a new anchor rebuilds the fused constants
+    np.testing.assert_allclose(m.point6_trusted(HAND0 + 0.1, Rotation.from_matrix(HAND_R0).as_quat(), reference)[:3], TOOL0, atol=1e-12)
+
+
 @pytest.mark.parametrize(
     "rotation",
     [

@@ -9,12 +9,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from bus.errors import WireError
-from bus.wire.codec import HEADER, PayloadType, check_length, check_u64, pack_header, unpack_header, vector
+from bus.wire.codec import HEADER, MAGIC, PayloadType, check_length, check_u64, pack_header, unpack_header, vector
 
 VERSION = 1
 _BODY = struct.Struct("<B3d4d")  # valid, position (3), quaternion xyzw (4)
 SIZE = HEADER.size + _BODY.size
 """Encoded size: 77 bytes."""
+_WHOLE = struct.Struct("<" + HEADER.format.lstrip("<") + _BODY.format.lstrip("<"))  # header + body at once
 
 QUATERNION_NORM_TOLERANCE = 1e-3
 """A valid quaternion's norm must be within this of 1 (it is then renormalised)."""
@@ -77,6 +78,22 @@ class HandSample:
     @classmethod
     def from_bytes(cls, data) -> "HandSample":
         """Decode and validate; raises :class:`bus.errors.WireError` naming the problem."""
+        if type(data) is bytes and len(data) == SIZE:
+            # The solver decodes every sample: a well-formed valid one is checked in one pass (~6 us
+            # instead of ~17 us); anything else, and every error message, takes the path below.
+            magic, kind, version, seq, t_ns, valid, *pose = _WHOLE.unpack(data)
+            if magic == MAGIC and kind == PayloadType.HAND_SAMPLE and version == VERSION and valid == 1 and all(map(math.isfinite, pose)):
+                quat = np.array(pose[3:])
+                norm = math.sqrt(float(quat @ quat))
+                if abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE:
+                    position = np.array(pose[:3])
+                    position.setflags(write=False)
+                    unit = quat / norm
+                    unit.setflags(write=False)
+                    sample = object.__new__(cls)  # every field checked above: skip __post_init__
+                    for name, value in (("seq", seq), ("t_ns", t_ns), ("valid", True), ("position", position), ("quaternion", unit)):
+                        object.__setattr__(sample, name, value)
+                    return sample
         seq, t_ns = unpack_header(data, PayloadType.HAND_SAMPLE, VERSION, "HandSample")
         check_length(data, SIZE, "HandSample")
         valid, *pose = _BODY.unpack_from(data, HEADER.size)

@@ -11,7 +11,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from solver import EdgeBand, TaskMachine, TaskStep
 from solver.mimicry import MimicryMapping
@@ -75,8 +74,8 @@ class TrialRun:
 
     def hand6(self, hand_position, hand_quat_xyzw) -> np.ndarray:
         """The hand sample (already validated on the wire) as a 6D point in the task frame."""
-        p, R = self.mapping.map_trusted(np.asarray(hand_position, dtype=np.float64), quat_to_matrix(hand_quat_xyzw))
-        return np.concatenate([p, pin.log3(R @ self.tracker.reference_rotation.T)])
+        return self.mapping.point6_trusted(np.asarray(hand_position, dtype=np.float64),
+                                           np.asarray(hand_quat_xyzw, dtype=np.float64), self.tracker.reference_rotation)
 
     def step(self, hand_position, hand_quat_xyzw, gripper_closed: bool, dt: float) -> RunStep:
         """One control tick from a valid hand sample; ``dt`` (s) is the control period."""

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from solver.kernels.so3 import log3
 from solver.robot.qp import solve_qp_active_set
 from solver.robot.small_linalg import cholesky, cholesky_solve, mat_mul_t, mat_t_mul, mat_t_vec, mat_vec
 from solver.robot.self_collision import segment_distance
@@ -63,53 +64,6 @@ N_INFO = 7
 
 FOREARM_LAST_JOINT = 3  # REP: the forearm capsule is fixed in the REP link
 HAND_LAST_JOINT = 5  # RWP: the hand capsule lies on RWR's axis
-
-
-@njit(cache=True)
-def log3(R, out):
-    """Rotation vector (rad) of the rotation matrix ``R`` into ``out``; returns the angle in [0, pi]."""
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
-    cos_a = min(max(0.5 * (tr - 1.0), -1.0), 1.0)
-    angle = np.arccos(cos_a)
-    vx = 0.5 * (R[2, 1] - R[1, 2])
-    vy = 0.5 * (R[0, 2] - R[2, 0])
-    vz = 0.5 * (R[1, 0] - R[0, 1])
-    if angle < 1e-6:
-        out[0] = vx
-        out[1] = vy
-        out[2] = vz
-        return np.sqrt(vx * vx + vy * vy + vz * vz)
-    if angle < np.pi - 1e-3:
-        s = angle / np.sin(angle)
-        out[0] = vx * s
-        out[1] = vy * s
-        out[2] = vz * s
-        return angle
-    # near pi: the axis from the symmetric part, sign from the skew part
-    one_m_cos = 1.0 - cos_a
-    ax = np.sqrt(max((R[0, 0] - cos_a) / one_m_cos, 0.0))
-    ay = np.sqrt(max((R[1, 1] - cos_a) / one_m_cos, 0.0))
-    az = np.sqrt(max((R[2, 2] - cos_a) / one_m_cos, 0.0))
-    if ax >= ay and ax >= az:
-        ay = np.copysign(ay, R[0, 1] + R[1, 0])
-        az = np.copysign(az, R[0, 2] + R[2, 0])
-        if vx < 0.0:
-            ax, ay, az = -ax, -ay, -az
-    elif ay >= az:
-        ax = np.copysign(ax, R[0, 1] + R[1, 0])
-        az = np.copysign(az, R[1, 2] + R[2, 1])
-        if vy < 0.0:
-            ax, ay, az = -ax, -ay, -az
-    else:
-        ax = np.copysign(ax, R[0, 2] + R[2, 0])
-        ay = np.copysign(ay, R[1, 2] + R[2, 1])
-        if vz < 0.0:
-            ax, ay, az = -ax, -ay, -az
-    norm = np.sqrt(ax * ax + ay * ay + az * az)
-    out[0] = ax / norm * angle
-    out[1] = ay / norm * angle
-    out[2] = az / norm * angle
-    return angle
 
 
 @njit(cache=True)

@@ -222,3 +222,19 @@ def test_joint_command_encode_is_the_wire_form_and_refuses_what_the_constructor_
 def test_joint_command_encode_names_a_gripper_that_is_not_a_number():
     with pytest.raises(WireError, match="gripper must be a number"):
         JointCommand.encode(1, 1, np.zeros(7), None)
+
+
+def test_hand_sample_fast_decode_equals_the_checked_one():
+    """bytes take the one-pass decode, a bytearray the checked path: same fields, same rejections."""
+    rng = np.random.default_rng(4)
+    for _ in range(50):
+        quat = rng.normal(size=4)
+        quat *= (1.0 + rng.uniform(-9e-4, 9e-4)) / np.linalg.norm(quat)  # off unit, inside the tolerance
+        data = codec.pack_header(codec.PayloadType.HAND_SAMPLE, 1, int(rng.integers(1 << 62)), int(rng.integers(1 << 62)))
+        data += struct.pack("<B3d4d", 1, *rng.normal(size=3), *quat)
+        fast, checked = HandSample.from_bytes(data), HandSample.from_bytes(bytearray(data))
+        assert _fields(fast) == _fields(checked)
+        assert not fast.position.flags.writeable and not fast.quaternion.flags.writeable
+    far = codec.pack_header(codec.PayloadType.HAND_SAMPLE, 1, 1, 1) + struct.pack("<B3d4d", 1, 0, 0, 0, 0, 0, 0, 1.01)
+    with pytest.raises(WireError, match="unit quaternion"):
+        HandSample.from_bytes(far)
