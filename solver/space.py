@@ -26,20 +26,23 @@ class Metric6D:
 
     def __post_init__(self) -> None:
         number_in("length_per_radian", self.length_per_radian, 0.0, 100.0, low_open=True)
+        s = self.length_per_radian
+        weights = np.array([1.0, 1.0, 1.0, s, s, s])
+        weights.setflags(write=False)
+        object.__setattr__(self, "_weights", weights)  # built once: scale() runs on every control tick
 
     @property
     def weights(self) -> np.ndarray:
-        """Per-component scale (6,): 1 for x, y, z and ``length_per_radian`` for rx, ry, rz."""
-        s = self.length_per_radian
-        return np.array([1.0, 1.0, 1.0, s, s, s])
+        """Per-component scale (6,): 1 for x, y, z and ``length_per_radian`` for rx, ry, rz (read-only)."""
+        return self._weights
 
     def scale(self, points) -> np.ndarray:
         """Unscaled 6D point(s) (m, rad) -> scaled (m)."""
-        return np.asarray(points, dtype=np.float64) * self.weights
+        return np.asarray(points, dtype=np.float64) * self._weights
 
     def unscale(self, points) -> np.ndarray:
         """Scaled 6D point(s) (m) -> unscaled (m, rad)."""
-        return np.asarray(points, dtype=np.float64) / self.weights
+        return np.asarray(points, dtype=np.float64) / self._weights
 
     def distance(self, a, b) -> float:
         """6D distance (m) between two unscaled points, rotation counted at ``length_per_radian``."""

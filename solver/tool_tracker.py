@@ -10,9 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from solver.errors import SolverError
+from solver.kernels.so3 import point6_of_pose, rotation_of_point6
 from solver.robot import ArmModel, IkResult, IkSolver, load_arm_model
 from solver.rotations import pose6_from_pose, pose_from_pose6
 from solver.validation import finite_array
@@ -40,7 +40,7 @@ class ToolTracker:
         self.ik = ik or IkSolver(self.model)
         if reference_rotation is None:
             reference_rotation = self.model.fk(self.model.start_q)[1]
-        self.reference_rotation = finite_array("reference_rotation", reference_rotation, (3, 3))
+        self.reference_rotation = np.ascontiguousarray(finite_array("reference_rotation", reference_rotation, (3, 3)))
         self.q = np.array(self.model.start_q, dtype=np.float64)
 
     def tool_pose6(self, q=None) -> np.ndarray:
@@ -69,8 +69,13 @@ class ToolTracker:
 
     def track(self, command6, dt: float) -> TrackStep:
         """One control tick toward the 6D point ``command6`` over ``dt`` seconds."""
-        c = np.asarray(command6, dtype=np.float64)
-        result = self.ik.solve(c[:3], pin.exp3(c[3:]) @ self.reference_rotation, self.q, dt)  # R = exp(r) R_ref
+        c = np.ascontiguousarray(command6, dtype=np.float64)
+        if c.shape != (6,):
+            c = finite_array("command6", c, (6,))  # raises, naming the shape
+        target_R = np.empty((3, 3))
+        rotation_of_point6(c, self.reference_rotation, target_R)  # R = exp(r) R_ref (NaN in, NaN out: the IK names it)
+        result = self.ik.solve(c[:3], target_R, self.q, dt)
         self.q = result.q
-        tool = np.concatenate([result.tool_position, pin.log3(result.tool_rotation @ self.reference_rotation.T)])
+        tool = np.empty(6)
+        point6_of_pose(result.tool_position, result.tool_rotation, self.reference_rotation, tool)
         return TrackStep(self.q.copy(), tool, result)

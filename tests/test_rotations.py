@@ -83,3 +83,30 @@ def test_bad_quaternions_are_rejected_with_the_reason():
         quat_log([0, 0, 1])
     with pytest.raises(ValueError, match="non-zero"):
         quat_log([0, 0, 0, 0])
+
+
+def test_compiled_so3_kernels_equal_pinocchio_and_the_python_helpers():
+    """The control tick's kernels: exp near 0, at ordinary angles and near pi; the 6D point both ways."""
+    import pinocchio as pin
+
+    from solver.kernels.so3 import exp3_into, point6_of_pose, quat_to_matrix_into, rotation_of_point6
+    from solver.rotations import pose6_from_pose, pose_from_pose6, quat_to_matrix
+
+    rng = np.random.default_rng(11)
+    reference = pin.exp3(np.array([0.3, -1.2, 0.5]))
+    for angle in (0.0, 1e-9, 1e-5, 0.3, 2.0, np.pi - 1e-4):
+        for _ in range(10):
+            axis = rng.normal(size=3)
+            r = axis / np.linalg.norm(axis) * angle
+            R = np.empty((3, 3))
+            exp3_into(r, R)
+            np.testing.assert_allclose(R, pin.exp3(r), atol=1e-14)
+            point = np.concatenate([rng.normal(size=3), r])
+            rotation_of_point6(point, reference, R)
+            np.testing.assert_allclose(R, pose_from_pose6(point, reference)[1], atol=1e-14)
+            out = np.empty(6)
+            point6_of_pose(point[:3], R, reference, out)
+            np.testing.assert_allclose(out, pose6_from_pose(point[:3], R, reference), atol=1e-7 if angle > 3 else 1e-12)
+            quat = rng.normal(size=4)
+            quat_to_matrix_into(quat, R)
+            np.testing.assert_allclose(R, quat_to_matrix(quat), atol=1e-15)

@@ -74,3 +74,52 @@ def quat_to_matrix_into(q, R):
     R[2, 0] = 2.0 * (x * z - y * w)
     R[2, 1] = 2.0 * (y * z + x * w)
     R[2, 2] = 1.0 - 2.0 * (x * x + y * y)
+
+
+@njit(cache=True)
+def exp3_into(r, R):
+    """The rotation matrix of the rotation vector ``r`` (rad, (3,); Rodrigues) into ``R`` (3, 3)."""
+    x = r[0]
+    y = r[1]
+    z = r[2]
+    t2 = x * x + y * y + z * z
+    if t2 < 1e-8:  # series: exact to ~1e-17 here, and no 0/0
+        a = 1.0 - t2 / 6.0
+        b = 0.5 - t2 / 24.0
+    else:
+        t = np.sqrt(t2)
+        a = np.sin(t) / t
+        b = (1.0 - np.cos(t)) / t2
+    R[0, 0] = 1.0 - b * (y * y + z * z)
+    R[1, 1] = 1.0 - b * (x * x + z * z)
+    R[2, 2] = 1.0 - b * (x * x + y * y)
+    R[0, 1] = b * x * y - a * z
+    R[1, 0] = b * x * y + a * z
+    R[0, 2] = b * x * z + a * y
+    R[2, 0] = b * x * z - a * y
+    R[1, 2] = b * y * z - a * x
+    R[2, 1] = b * y * z + a * x
+
+
+@njit(cache=True)
+def rotation_of_point6(point6, reference, R):
+    """``R`` (3, 3) = exp(r) R_ref for the 6D point ``[x, y, z, rx, ry, rz]`` (see :mod:`solver.rotations`)."""
+    E = np.empty((3, 3))
+    exp3_into(point6[3:6], E)
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = E[i, 0] * reference[0, j] + E[i, 1] * reference[1, j] + E[i, 2] * reference[2, j]
+
+
+@njit(cache=True)
+def point6_of_pose(position, rotation, reference, out):
+    """``out`` (6,) = ``[position, log(R R_ref^T)]``: the 6D point of a pose (m, rad)."""
+    rel = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            rel[i, j] = rotation[i, 0] * reference[j, 0] + rotation[i, 1] * reference[j, 1] + rotation[i, 2] * reference[j, 2]
+    rot = np.empty(3)
+    log3(rel, rot)
+    for k in range(3):
+        out[k] = position[k]
+        out[3 + k] = rot[k]

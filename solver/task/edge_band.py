@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from solver.validation import finite_array, number_in
@@ -29,7 +31,8 @@ class EdgeBand:
     def radial(self, position) -> float:
         """In-plane distance (m) of ``position`` from the axis."""
         d = np.asarray(position, dtype=np.float64)[:3] - self.center
-        return float(np.linalg.norm(d - self.normal * np.dot(d, self.normal)))
+        v = d - self.normal * float(d @ self.normal)
+        return math.sqrt(float(v @ v))  # not np.linalg.norm: this runs on every control tick
 
     def update(self, position) -> bool:
         """Feed the tool position (m); True when this sample starts a new edge hit."""
