@@ -57,6 +57,30 @@ def unpack_header(data, kind: PayloadType, version: int, name: str) -> tuple[int
     return seq, t_ns
 
 
+def whole(body: struct.Struct) -> struct.Struct:
+    """The header and ``body`` as one struct: a decoder's fast path unpacks a payload in one call."""
+    return struct.Struct("<" + HEADER.format.lstrip("<") + body.format.lstrip("<"))
+
+
+def checked_instance(cls, **fields):
+    """A frozen dataclass ``cls`` holding ``fields`` that its decoder has already checked (no __post_init__).
+
+    Only for the decoders' fast paths, which check exactly what the constructor would: read-only
+    float64 arrays, integers in range, finite values.
+    """
+    obj = object.__new__(cls)
+    for name, value in fields.items():
+        object.__setattr__(obj, name, value)
+    return obj
+
+
+def read_only(values) -> np.ndarray:
+    """A read-only float64 array of ``values`` (floats already checked finite)."""
+    arr = np.array(values, dtype=np.float64)
+    arr.setflags(write=False)
+    return arr
+
+
 def as_bytes(data, name: str) -> bytes:
     if isinstance(data, (bytes, bytearray, memoryview)):
         return bytes(data)

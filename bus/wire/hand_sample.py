@@ -9,13 +9,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from bus.errors import WireError
-from bus.wire.codec import HEADER, MAGIC, PayloadType, check_length, check_u64, pack_header, unpack_header, vector
+from bus.wire.codec import (
+    HEADER, MAGIC, PayloadType, check_length, check_u64, checked_instance, pack_header, read_only, unpack_header, vector, whole,
+)
 
 VERSION = 1
 _BODY = struct.Struct("<B3d4d")  # valid, position (3), quaternion xyzw (4)
 SIZE = HEADER.size + _BODY.size
 """Encoded size: 77 bytes."""
-_WHOLE = struct.Struct("<" + HEADER.format.lstrip("<") + _BODY.format.lstrip("<"))  # header + body at once
+_WHOLE = whole(_BODY)
 
 QUATERNION_NORM_TOLERANCE = 1e-3
 """A valid quaternion's norm must be within this of 1 (it is then renormalised)."""
@@ -86,14 +88,9 @@ class HandSample:
                 quat = np.array(pose[3:])
                 norm = math.sqrt(float(quat @ quat))
                 if abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE:
-                    position = np.array(pose[:3])
-                    position.setflags(write=False)
                     unit = quat / norm
                     unit.setflags(write=False)
-                    sample = object.__new__(cls)  # every field checked above: skip __post_init__
-                    for name, value in (("seq", seq), ("t_ns", t_ns), ("valid", True), ("position", position), ("quaternion", unit)):
-                        object.__setattr__(sample, name, value)
-                    return sample
+                    return checked_instance(cls, seq=seq, t_ns=t_ns, valid=True, position=read_only(pose[:3]), quaternion=unit)
         seq, t_ns = unpack_header(data, PayloadType.HAND_SAMPLE, VERSION, "HandSample")
         check_length(data, SIZE, "HandSample")
         valid, *pose = _BODY.unpack_from(data, HEADER.size)

@@ -8,13 +8,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bus.wire.codec import HEADER, U64_MAX, PayloadType, check_length, check_u64, number, pack_header, unpack_header, vector
+from bus.wire.codec import (
+    HEADER, MAGIC, U64_MAX, PayloadType, check_length, check_u64, checked_instance, number, pack_header, read_only, unpack_header,
+    vector, whole,
+)
 
 VERSION = 1
 N_JOINTS = 7
 _BODY = struct.Struct("<7dd")  # q (7), gripper
 SIZE = HEADER.size + _BODY.size
 """Encoded size: 84 bytes."""
+_WHOLE = whole(_BODY)
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,6 +61,13 @@ class JointCommand:
     @classmethod
     def from_bytes(cls, data) -> "JointCommand":
         """Decode and validate; raises :class:`bus.errors.WireError` naming the problem."""
+        if type(data) is bytes and len(data) == SIZE:
+            # Every command is decoded by the Hubo bridge (and whoever watches): a well-formed one in
+            # one pass; anything else, and every error message, takes the checked path below.
+            magic, kind, version, seq, t_ns, *q, gripper = _WHOLE.unpack(data)
+            if (magic == MAGIC and kind == PayloadType.JOINT_COMMAND and version == VERSION and all(map(math.isfinite, q))
+                    and 0.0 <= gripper <= 1.0):
+                return checked_instance(cls, seq=seq, t_ns=t_ns, q=read_only(q), gripper=gripper)
         seq, t_ns = unpack_header(data, PayloadType.JOINT_COMMAND, VERSION, "JointCommand")
         check_length(data, SIZE, "JointCommand")
         *q, gripper = _BODY.unpack_from(data, HEADER.size)

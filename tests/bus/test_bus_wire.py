@@ -238,3 +238,17 @@ def test_hand_sample_fast_decode_equals_the_checked_one():
     far = codec.pack_header(codec.PayloadType.HAND_SAMPLE, 1, 1, 1) + struct.pack("<B3d4d", 1, 0, 0, 0, 0, 0, 0, 1.01)
     with pytest.raises(WireError, match="unit quaternion"):
         HandSample.from_bytes(far)
+
+
+def test_joint_command_fast_decode_equals_the_checked_one():
+    rng = np.random.default_rng(6)
+    for _ in range(30):
+        cmd = JointCommand(seq=int(rng.integers(1 << 62)), t_ns=int(rng.integers(1 << 62)), q=rng.normal(size=7), gripper=float(rng.uniform()))
+        data = cmd.to_bytes()
+        fast, checked = JointCommand.from_bytes(data), JointCommand.from_bytes(bytearray(data))
+        assert _fields(fast) == _fields(checked) == _fields(cmd)
+        assert not fast.q.flags.writeable
+    for gripper in (1.5, float("nan")):
+        bad = codec.pack_header(codec.PayloadType.JOINT_COMMAND, 1, 1, 1) + struct.pack("<7dd", *Q, gripper)
+        with pytest.raises(WireError, match="gripper"):
+            JointCommand.from_bytes(bad)
