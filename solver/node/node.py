@@ -99,15 +99,25 @@ class SolverNode:
         self._thread: threading.Thread | None = None
 
     def _warm_up(self) -> None:
-        """Load every compiled kernel now (from numba's cache: ~0.1 s each on first use), not in trial 1's first tick."""
+        """Load every compiled kernel now (from numba's cache: ~0.1 s each on first use), not in trial 1's first tick.
+
+        Everything a live tick calls is called here with the same argument types: numba loads a kernel
+        once per type signature, and a decoded sample's arrays are read-only (another signature than
+        writable ones). The display's curve sampling too: left out, it cost trial 1's first tick 21 ms
+        (measured), with ~30 samples queued behind it at 1 kHz.
+        """
+        hand = HandSample.from_bytes(HandSample(seq=0, t_ns=0, valid=True, position=np.zeros(3), quaternion=np.array([0.0, 0.0, 0.0, 1.0])).to_bytes())
         for task in self.study.task_names:
             run = TrialRun(self.study, task, 1, self.study.condition_names[0], ToolTracker(self.model, IkSolver(self.model)),
                            MimicryMapping(), setting=self.study.model.conditions[self.study.condition_names[0]].schedule[0])
             for setting in {s.controller: s for c in self.study.model.conditions.values() for s in c.schedule}.values():
                 controller = self.study.controller_factory(setting)(run.machine.curve)
                 controller.update(run.start_pose)
-            run.anchor(np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
-            run.step(np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]), False, self.nominal_dt)
+                if hasattr(controller, "curve_samples"):
+                    controller.curve_samples()
+            run.machine.curve.sample(64)
+            run.anchor(hand.position, hand.quaternion)
+            run.step(hand.position, hand.quaternion, False, self.nominal_dt)
 
     # -- transport callbacks: decode, hand over, never raise -------------------------------------------
     def _on_hand(self, key: str, payload: bytes) -> None:
