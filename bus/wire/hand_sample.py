@@ -69,13 +69,16 @@ class HandSample:
         """An invalid (occluded / missing) sample."""
         return cls(seq=seq, t_ns=t_ns, valid=False)
 
-    def to_bytes(self) -> bytes:
-        """The 77-byte wire form."""
+    def to_bytes(self, seq: int | None = None) -> bytes:
+        """The 77-byte wire form; with ``seq``, that of this sample renumbered (what the mocap bridge
+        publishes: a tracker's latest sample under the bridge's own sequence number, without the
+        ~20 us of validating it again in ``dataclasses.replace``)."""
+        seq = self.seq if seq is None else check_u64("HandSample.seq", seq)
         if self.valid:
-            pose = (*self.position, *self.quaternion)
+            pose = (*self.position.tolist(), *self.quaternion.tolist())
         else:
             pose = (float("nan"),) * 7
-        return pack_header(PayloadType.HAND_SAMPLE, VERSION, self.seq, self.t_ns) + _BODY.pack(int(self.valid), *pose)
+        return pack_header(PayloadType.HAND_SAMPLE, VERSION, seq, self.t_ns) + _BODY.pack(int(self.valid), *pose)
 
     @classmethod
     def from_bytes(cls, data) -> "HandSample":

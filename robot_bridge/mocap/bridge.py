@@ -12,7 +12,6 @@ events. The liveliness token is declared before the backend connects and stays u
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 import threading
 import time
@@ -74,17 +73,17 @@ class MocapBridge(BackgroundLoop):
         now = self.clock_ns()
         latest = self._latest
         if latest is not None and latest.valid and now - latest.t_ns <= self.stale_timeout_ns:
-            sample = dataclasses.replace(latest, seq=self.seq + 1)
+            sample = latest  # published under the bridge's sequence number below
         else:
             sample = HandSample.missing(seq=self.seq + 1, t_ns=latest.t_ns if latest is not None and not latest.valid else now)
-        self._pub.put(sample.to_bytes())
+        self._pub.put(sample.to_bytes(seq=self.seq + 1))
         self.seq += 1
         self.valid_published += sample.valid
         if sample.valid != self._tracking:
             if self._tracking is not None or sample.valid:
                 kind = EventKind.TRACKER_FOUND_BODY if sample.valid else EventKind.TRACKER_LOST_BODY
                 self.reporter.event(kind, f"hand {'tracked' if sample.valid else 'lost (occluded, missing or stale)'}",
-                                    level="info" if sample.valid else "warning", seq=sample.seq)
+                                    level="info" if sample.valid else "warning", seq=self.seq)
             self._tracking = sample.valid
 
     def tick(self) -> None:

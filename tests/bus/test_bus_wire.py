@@ -252,3 +252,12 @@ def test_joint_command_fast_decode_equals_the_checked_one():
         bad = codec.pack_header(codec.PayloadType.JOINT_COMMAND, 1, 1, 1) + struct.pack("<7dd", *Q, gripper)
         with pytest.raises(WireError, match="gripper"):
             JointCommand.from_bytes(bad)
+
+
+def test_a_hand_sample_renumbered_on_the_wire_is_the_sample_with_that_seq():
+    hand = _samples()["hand"]
+    back = HandSample.from_bytes(hand.to_bytes(seq=77))
+    assert back.seq == 77 and _fields(back) == {**_fields(hand), "seq": 77}
+    assert HandSample.from_bytes(HandSample.missing(1, 2).to_bytes(seq=5)).seq == 5
+    with pytest.raises(WireError, match="seq"):
+        hand.to_bytes(seq=-1)
