@@ -150,6 +150,15 @@ class SolverSettings(_Section):
     queued behind slow ticks) is skipped, never commanded (s): the arm never follows a stale hand."""
 
 
+class RealtimeSettings(_Section):
+    """Real-time scheduling of the control path: the mocap, solver and Hubo processes (see :mod:`bus.realtime`)."""
+
+    priority: int = pydantic.Field(default=40, ge=0, le=99)
+    """``SCHED_FIFO`` priority (1-99) every thread of those processes takes once it is set up (Linux);
+    0 keeps the normal scheduler. Without the permission (root, CAP_SYS_NICE or an rtprio limit) a
+    process says so in a warning and runs on under the normal scheduler."""
+
+
 class LivelinessSettings(_Section):
     """How fast a lost process is noticed."""
 
@@ -168,6 +177,7 @@ class RigConfig(_Section):
     hubo: HuboSettings = HuboSettings()
     mimicry: MimicrySettings = MimicrySettings()
     solver: SolverSettings = SolverSettings()
+    realtime: RealtimeSettings = RealtimeSettings()
     liveliness: LivelinessSettings = LivelinessSettings()
     source: Path | None = pydantic.Field(default=None, exclude=True)
     """The file it was loaded from (None for built-in defaults); relative paths resolve against it."""

@@ -45,5 +45,8 @@ mimicry:
 solver:
   max_input_lag_s: 0.05          # skip a hand sample that queued this much longer than the quickest recent one (s)
 
+realtime:
+  priority: 40                    # SCHED_FIFO priority of the mocap, solver and Hubo processes (1-99); 0 = normal scheduler
+
 liveliness:
   lease_s: 1.0                    # a hung process is dropped after at most this (s); a killed one in ms

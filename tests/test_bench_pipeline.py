@@ -40,6 +40,6 @@ def test_steal_is_the_share_of_all_cpu_ticks_the_hypervisor_took():
 
 def test_describe_names_every_column_and_the_targets():
     row = {"rate_hz": 100, "p50_us": 900.0, "p99_us": 1900.0, "max_us": 2500.0, "sent": 10, "received": 10,
-           "skipped": 0, "floor_p50_us": 500.0, "floor_p99_us": 900.0, "steal_pct": 1.5}
+           "skipped": 0, "floor_p50_us": 500.0, "floor_p99_us": 900.0, "steal_pct": 1.5, "realtime_priority": 40}
     text = pipeline.describe([row])
-    assert "floor p99" in text and "steal %" in text and "1900.0" in text and "p99 <= 2000 us" in text
+    assert "floor p99" in text and "steal %" in text and "rt prio" in text and "1900.0" in text and "p99 <= 2000 us" in text

@@ -17,6 +17,7 @@ import numpy as np
 def main(argv: list[str] | None = None) -> int:
     from bus import HandSample, JointCommand, RigKeys
     from bus.process import add_bus_arguments, announce_ready, rig_from_args, stop_on_signals
+    from bus.realtime import enter_realtime
     from bus.zenoh_transport import ZenohTransport
 
     parser = argparse.ArgumentParser(prog="python -m sdc.bench._echo_peer")
@@ -35,7 +36,8 @@ def main(argv: list[str] | None = None) -> int:
 
         transport.subscribe(keys.mocap_hand, on_hand)
         token = transport.declare_liveliness(keys.alive("solver", "echo"))
-        announce_ready("bench echo peer", rig=rig.name, zenoh=transport.zid)
+        realtime = enter_realtime("bench echo peer", rig.realtime.priority)  # scheduled as the solver is
+        announce_ready("bench echo peer", rig=rig.name, realtime=realtime, zenoh=transport.zid)
         stop.wait()
         token.close()
     return 0

@@ -10,7 +10,10 @@ Each row also says what the machine allowed at that moment: ``floor_*`` is the s
 through `python -m sdc.bench._echo_peer` (the same bus and codecs, no tick), run just before;
 ``steal_pct`` is the share of CPU time the hypervisor took during the row (Linux ``/proc/stat``);
 ``skipped`` counts the samples the solver refused as stale (``solver.behind`` events), which is why
-``received`` can be below ``sent`` when the solver cannot keep up.
+``received`` can be below ``sent`` when the solver cannot keep up; ``realtime_priority`` is the lowest
+SCHED_FIFO priority among the row's processes (this one included, as it stands in for the mocap and
+Hubo bridges, which run under the rig's ``realtime.priority``): 0 means at least one ran under the
+normal scheduler (no permission, or the rig turned it off), and the tail is then the scheduler's.
 """
 
 from __future__ import annotations
@@ -121,6 +124,7 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
 def run(quick: bool = False) -> list[dict]:
     from bus import RigKeys, load_rig_config
     from bus.liveliness import LivelinessMonitor
+    from bus.realtime import current_priority, realtime, set_process_priority
     from bus.rig_config import with_overrides
     from bus.zenoh_transport import ZenohTransport
     from sdc.supervisor import Supervisor
@@ -130,12 +134,13 @@ def run(quick: bool = False) -> list[dict]:
     floor_duration = 3.0 if quick else 20.0
     rig = with_overrides(load_rig_config(), zenoh={"port": port})
     keys = RigKeys(rig.name)
-    with ZenohTransport.from_rig(rig) as transport:
+    with ZenohTransport.from_rig(rig) as transport, realtime("sdc bench pipeline", rig.realtime.priority):
         with Supervisor(echo=False) as sup:
             sup.start("echo", "--zenoh-port", str(port), module="sdc.bench._echo_peer")
             sup.wait_ready()
             with LivelinessMonitor(transport, keys) as monitor:
                 monitor.wait_for("solver", "echo", 20.0)
+            set_process_priority(rig.realtime.priority)  # the threads the transport started meanwhile too
             time.sleep(1.0)
             floors = {rate: run_rate(transport, keys, rate, floor_duration) for rate in RATES_HZ}
         with Supervisor(echo=False) as sup:
@@ -145,20 +150,26 @@ def run(quick: bool = False) -> list[dict]:
             with LivelinessMonitor(transport, keys) as monitor:
                 monitor.wait_for("solver", "main", 20.0)
                 monitor.wait_for("hubo", "arm", 20.0)
+            set_process_priority(rig.realtime.priority)
+            priority = min(current_priority(c.process.pid) for c in sup.children)
+            priority = min(priority, current_priority())
             time.sleep(1.0)
             rows = [run_rate(transport, keys, rate, duration) for rate in RATES_HZ]
     for row in rows:
         floor = floors[row["rate_hz"]]
-        row.update(floor_p50_us=floor["p50_us"], floor_p99_us=floor["p99_us"], floor_max_us=floor["max_us"])
+        row.update(floor_p50_us=floor["p50_us"], floor_p99_us=floor["p99_us"], floor_max_us=floor["max_us"],
+                   realtime_priority=priority)
     return rows
 
 
 def describe(rows: list[dict]) -> str:
-    head = ["rate Hz", "p50 us", "p99 us", "max us", "sent", "received", "skipped", "floor p50", "floor p99", "steal %"]
-    keys = ["rate_hz", "p50_us", "p99_us", "max_us", "sent", "received", "skipped", "floor_p50_us", "floor_p99_us", "steal_pct"]
+    head = ["rate Hz", "p50 us", "p99 us", "max us", "sent", "received", "skipped", "floor p50", "floor p99", "steal %", "rt prio"]
+    keys = ["rate_hz", "p50_us", "p99_us", "max_us", "sent", "received", "skipped", "floor_p50_us", "floor_p99_us", "steal_pct",
+            "realtime_priority"]
     lines = [" ".join(f"{h:>9}" for h in head)]
     for r in rows:
         lines.append(" ".join(f"{str(r.get(k)):>9}" for k in keys))
     lines.append("targets: p99 <= 2000 us and received == sent at both rates")
     lines.append("floor: the same path through an echo peer with no solver tick, measured just before (this machine's share)")
+    lines.append("rt prio: the lowest SCHED_FIFO priority of the processes (0: one ran under the normal scheduler; see bus/realtime.py)")
     return "\n".join(lines)

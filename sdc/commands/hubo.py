@@ -33,6 +33,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 def _run(args) -> int:
     from bus import RigKeys
     from bus.process import announce_ready, rig_from_args, stop_on_signals
+    from bus.realtime import enter_realtime
     from bus.zenoh_transport import ZenohTransport
     from robot_bridge.hubo import HuboBridge, load_joint_limits, load_start_q, make_hubo_backend
 
@@ -49,7 +50,8 @@ def _run(args) -> int:
         bridge = HuboBridge(transport, keys, backend, limits, name=rig.hubo.name, state_rate_hz=rig.hubo.state_rate_hz,
                             watchdog_timeout_s=rig.hubo.watchdog_timeout_s)
         bridge.start()
-        announce_ready("sdc hubo", rig=rig.name, backend=rig.hubo.backend, alive=keys.alive("hubo", rig.hubo.name),
+        realtime = enter_realtime("sdc hubo", rig.realtime.priority)
+        announce_ready("sdc hubo", rig=rig.name, realtime=realtime, backend=rig.hubo.backend, alive=keys.alive("hubo", rig.hubo.name),
                        rate_hz=rig.hubo.state_rate_hz, zenoh=transport.zid)
         stop.wait()
         bridge.close()

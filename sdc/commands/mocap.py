@@ -42,6 +42,7 @@ def _run(args) -> int:
 
     from bus import RigKeys
     from bus.process import announce_ready, rig_from_args, stop_on_signals
+    from bus.realtime import enter_realtime
     from bus.reporter import EventReporter
     from bus.zenoh_transport import ZenohTransport
     from robot_bridge.mocap import BackendContext, MocapBridge, make_mocap_backend
@@ -61,7 +62,8 @@ def _run(args) -> int:
         bridge = MocapBridge(transport, keys, backend, name=settings.name, rate_hz=settings.rate_hz,
                              stale_timeout_s=settings.stale_timeout_s, reporter=reporter)
         bridge.start()
-        announce_ready("sdc mocap", rig=rig.name, backend=settings.backend, host=settings.host, body=settings.rigid_body,
+        realtime = enter_realtime("sdc mocap", rig.realtime.priority)
+        announce_ready("sdc mocap", rig=rig.name, realtime=realtime, backend=settings.backend, host=settings.host, body=settings.rigid_body,
                        rate_hz=settings.rate_hz, alive=keys.alive("mocap", settings.name), zenoh=transport.zid)
         stop.wait()
         bridge.close()

@@ -30,6 +30,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 def _run(args) -> int:
     from bus import RigKeys
     from bus.process import announce_ready, rig_from_args, stop_on_signals
+    from bus.realtime import enter_realtime
     from bus.zenoh_transport import ZenohTransport
     from solver.node import SolverNode
     from studies import load_study
@@ -40,7 +41,8 @@ def _run(args) -> int:
     keys = RigKeys(rig.name)
     with ZenohTransport.from_rig(rig) as transport:
         node = SolverNode(transport, keys, study, rig, name=args.name, display_rate_hz=args.display_rate).start()
-        announce_ready("sdc solver", rig=rig.name, study=study.model.name, alive=keys.alive("solver", args.name),
+        realtime = enter_realtime("sdc solver", rig.realtime.priority)
+        announce_ready("sdc solver", rig=rig.name, realtime=realtime, study=study.model.name, alive=keys.alive("solver", args.name),
                        zenoh=transport.zid)
         stop.wait()
         node.close()

@@ -1,0 +1,86 @@
+"""Real-time scheduling for the control path: every thread of a process under ``SCHED_FIFO``.
+
+The mocap, solver and Hubo processes each handle every sample within a millisecond or so and then
+sleep; under the normal scheduler a woken thread can still wait behind whatever else runs on the
+machine (the console, a browser, the other rig processes' housekeeping). Measured on this project's
+2-vCPU machine at 1 kHz: pipeline p99 3.4-5.4 ms with the normal scheduler, 1.4-1.6 ms with all three
+processes under SCHED_FIFO, in interleaved 20 s runs (README, decision 17). It is what ros2_control does
+for its control loop, for the same reason.
+
+Linux only, and it needs the permission: root, ``CAP_SYS_NICE``, or an ``rtprio`` limit for the user
+(``/etc/security/limits.d/``: ``@lab - rtprio 50``). Without it the process runs on as before and says
+why. The kernel's real-time throttling (95 % of each second by default) keeps a runaway FIFO thread
+from locking the machine.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+
+log = logging.getLogger("bus.realtime")
+
+
+def _threads() -> list[int]:
+    try:
+        return [int(t) for t in os.listdir("/proc/self/task")]
+    except OSError:
+        return [0]
+
+
+def set_process_priority(priority: int) -> str | None:
+    """``SCHED_FIFO`` at ``priority`` (1-99) for every thread of this process, or back to the normal
+    scheduler for 0; threads started afterwards inherit it. None when done, else the reason it was not."""
+    if not 0 <= int(priority) <= 99:
+        raise ValueError(f"real-time priority must be 0 (normal scheduler) or 1-99; got {priority!r}")
+    if not hasattr(os, "sched_setscheduler"):
+        return "this platform has no POSIX real-time scheduling"
+    policy = os.SCHED_FIFO if priority else os.SCHED_OTHER
+    param = os.sched_param(int(priority))
+    for tid in _threads():
+        try:
+            os.sched_setscheduler(tid, policy, param)
+        except ProcessLookupError:
+            continue  # the thread ended meanwhile
+        except PermissionError:
+            return ("not permitted: run as root, give the program CAP_SYS_NICE, or an rtprio limit "
+                    "(/etc/security/limits.d/: '@lab - rtprio 50')")
+        except OSError as exc:
+            return f"refused by the kernel: {exc.strerror}"
+    return None
+
+
+def current_priority(pid: int = 0) -> int:
+    """The ``SCHED_FIFO``/``SCHED_RR`` priority of process ``pid``'s main thread (0 under the normal scheduler)."""
+    try:
+        if os.sched_getscheduler(pid) in (os.SCHED_FIFO, os.SCHED_RR):
+            return os.sched_getparam(pid).sched_priority
+    except (AttributeError, OSError):
+        pass
+    return 0
+
+
+def enter_realtime(program: str, priority: int) -> int:
+    """Put this process under ``SCHED_FIFO`` (the rig's ``realtime.priority``), logging the outcome;
+    returns the priority in effect (0: the normal scheduler)."""
+    if priority == 0:
+        return 0
+    reason = set_process_priority(priority)
+    if reason is None:
+        log.info("%s: real-time scheduling SCHED_FIFO priority %d", program, priority)
+        return priority
+    log.warning("%s: real-time scheduling (SCHED_FIFO %d) %s; running under the normal scheduler, latency tails "
+                "will be longer", program, priority, reason)
+    return 0
+
+
+@contextlib.contextmanager
+def realtime(program: str, priority: int):
+    """:func:`enter_realtime` for a block, then the normal scheduler again (for a process that does other work after)."""
+    got = enter_realtime(program, priority)
+    try:
+        yield got
+    finally:
+        if got:
+            set_process_priority(0)
