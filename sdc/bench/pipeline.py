@@ -97,7 +97,8 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
         lag = t_start + k * period - time.perf_counter()
         if lag > 0:
             time.sleep(lag)  # no busy wait: it would hold the GIL and delay this process's receive thread
-        sample = HandSample(seq=first + k, t_ns=now_ns(), valid=True, position=_hand_position(k * period), quaternion=quat)
+        position = _hand_position(k * period)  # the tracker's frame exists before it is stamped on arrival
+        sample = HandSample(seq=first + k, t_ns=now_ns(), valid=True, position=position, quaternion=quat)
         pub.put(sample.to_bytes())
     time.sleep(0.5)
     cpu_after = cpu_times()
