@@ -3,7 +3,7 @@
 The mocap, solver and Hubo processes each handle every sample within a millisecond or so and then
 sleep; under the normal scheduler a woken thread can still wait behind whatever else runs on the
 machine (the console, a browser, the other rig processes' housekeeping). Measured on this project's
-2-vCPU machine at 1 kHz: pipeline p99 3.4-5.4 ms with the normal scheduler, 1.4-1.6 ms with all three
+2-vCPU machine at 1 kHz: pipeline p99 3.4-5.4 ms with the normal scheduler, 1.4-2.4 ms with all three
 processes under SCHED_FIFO, in interleaved 20 s runs (README, decision 17). It is what ros2_control does
 for its control loop, for the same reason.
 
