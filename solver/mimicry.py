@@ -92,21 +92,15 @@ class MimicryMapping:
         rotation = C @ (R @ R0.T) @ C.T @ T0
         return position, rotation
 
-    def map_trusted(self, hand_position: np.ndarray, hand_rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`map` without input checks, for the control loop: the inputs come from a decoded wire
-        sample (finite position, unit quaternion) and ``quat_to_matrix``, which are valid by construction."""
-        (p0, R0), (t0, T0) = self._poses()
-        C = self.rotation_mocap_to_robot
-        return t0 + self.translation_scale * (C @ (hand_position - p0)), C @ (hand_rotation @ R0.T) @ C.T @ T0
-
     def point6_trusted(self, hand_position: np.ndarray, hand_quat_xyzw: np.ndarray, reference_rotation: np.ndarray) -> np.ndarray:
         """The mapped tool pose as the 6D point ``[p, log(R R_ref^T)]`` (m, rad), in one compiled call.
 
-        For the control loop, like :meth:`map_trusted`: finite float64 ``hand_position`` (3,) and a
-        unit ``hand_quat_xyzw`` (4,) from a decoded wire sample. ``reference_rotation`` (3, 3) is the
-        task's ``R_ref``; it must not change in place while the mapping is in use.
+        :meth:`map` followed by that log, for the control loop: no input checks, because the inputs come
+        from a decoded wire sample (finite float64 ``hand_position`` (3,), unit ``hand_quat_xyzw`` (4,)).
+        ``reference_rotation`` (3, 3) is the task's ``R_ref``; it must not change in place while in use.
         """
-        if self._fused is None or self._fused[0] is not reference_rotation:
+        fused = self._fused
+        if fused is None or fused[0] is not reference_rotation or fused[3] is not self.rotation_mocap_to_robot:
             (p0, R0), (t0, T0) = self._poses()
             C = self.rotation_mocap_to_robot
             self._fused = (reference_rotation, p0, t0, C, np.ascontiguousarray(R0.T @ C.T @ T0 @ reference_rotation.T))
