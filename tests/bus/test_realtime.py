@@ -48,24 +48,31 @@ def test_every_thread_takes_the_priority_and_threads_started_later_inherit_it_or
     stop.set()
 
 
-def _has_cap_sys_nice() -> bool:
-    with open("/proc/self/status") as f:
-        caps = next(line for line in f if line.startswith("CapEff:")).split()[1]
-    return bool(int(caps, 16) & (1 << 23))  # CAP_SYS_NICE
+CHILD = """
+import os, resource, logging
+from bus.realtime import enter_realtime, current_priority  # imported first: nobody may not read the files
+resource.setrlimit(resource.RLIMIT_RTPRIO, (0, 0))
+if os.geteuid() == 0:
+    try:
+        os.setuid(65534)
+    except PermissionError:
+        pass
+with open("/proc/self/status") as f:
+    caps = int(next(line for line in f if line.startswith("CapEff:")).split()[1], 16)
+print(int(bool(caps & (1 << 23))), enter_realtime("t", 30), current_priority())  # CAP_SYS_NICE, got, in effect
+"""
 
 
 def test_a_process_without_the_permission_is_told_why_and_keeps_running():
     """No rtprio limit and no privilege (root drops to nobody): refused with the reason, the process goes on."""
-    drop = "os.setuid(65534); " if os.geteuid() == 0 else ""
-    code = ("import os, resource, logging; from bus.realtime import enter_realtime, current_priority; "  # imports first: nobody may not read them
-            f"resource.setrlimit(resource.RLIMIT_RTPRIO, (0, 0)); {drop}print(enter_realtime('t', 30), current_priority())")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
+    done = subprocess.run([sys.executable, "-c", CHILD], capture_output=True, text=True, timeout=60,
                           cwd=os.path.dirname(os.path.dirname(os.path.dirname(__file__))))
     assert done.returncode == 0, done.stderr
-    if not drop and _has_cap_sys_nice():  # a non-root runner with the capability keeps the permission
-        assert done.stdout.split() == ["30", "30"]
+    cap, got, now = done.stdout.split()
+    if cap == "1":  # a runner that keeps CAP_SYS_NICE keeps the permission
+        assert (got, now) == ("30", "30")
         return
-    assert done.stdout.split() == ["0", "0"]
+    assert (got, now) == ("0", "0")
     assert "not permitted" in done.stderr and "CAP_SYS_NICE" in done.stderr
 
 
