@@ -43,3 +43,9 @@ def test_describe_names_every_column_and_the_targets():
            "skipped": 0, "floor_p50_us": 500.0, "floor_p99_us": 900.0, "steal_pct": 1.5, "realtime_priority": 40}
     text = pipeline.describe([row])
     assert "floor p99" in text and "steal %" in text and "rt prio" in text and "1900.0" in text and "p99 <= 2000 us" in text
+
+
+def test_describe_says_when_real_time_scheduling_was_not_in_effect():
+    row = {"rate_hz": 100, "p50_us": 900.0, "p99_us": 1900.0, "max_us": 2500.0, "sent": 10, "received": 10, "realtime_priority": 40}
+    assert "not in effect" not in pipeline.describe([row])
+    assert "not in effect" in pipeline.describe([row, {**row, "rate_hz": 1000, "realtime_priority": 0}])

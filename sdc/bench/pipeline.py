@@ -173,4 +173,7 @@ def describe(rows: list[dict]) -> str:
     lines.append("targets: p99 <= 2000 us and received == sent at both rates")
     lines.append("floor: the same path through an echo peer with no solver tick, measured just before (this machine's share)")
     lines.append("rt prio: the lowest SCHED_FIFO priority of the processes (0: one ran under the normal scheduler; see bus/realtime.py)")
+    if any(r.get("realtime_priority") == 0 for r in rows):
+        lines.append("note: real-time scheduling was not in effect (no permission, or realtime.priority 0): the tails are the "
+                     "normal scheduler's; README 'Real-time scheduling' says how a lab permits it")
     return "\n".join(lines)
