@@ -1,4 +1,5 @@
-"""Real-time scheduling for the control path: every thread of a process under ``SCHED_FIFO``.
+"""Real-time operation of the control path: every thread of a process under ``SCHED_FIFO``, and no
+garbage collection of the start-up objects.
 
 The mocap, solver and Hubo processes each handle every sample within a millisecond or so and then
 sleep; under the normal scheduler a woken thread can still wait behind whatever else runs on the
@@ -16,6 +17,7 @@ from locking the machine.
 from __future__ import annotations
 
 import contextlib
+import gc
 import logging
 import os
 
@@ -61,9 +63,22 @@ def current_priority(pid: int = 0) -> int:
     return 0
 
 
+def freeze_startup_objects() -> int:
+    """Move every object alive now (imports, models, compiled kernels, the warm-up's) out of the
+    garbage collector's reach; returns how many. A full collection then scans only what was created
+    afterwards: measured in `sdc solver`, 100-128 k tracked objects made one take 43-69 ms (a 69 ms
+    stall at a trial's end in a 1 kHz run), the arm's watchdog holds at 100 ms."""
+    gc.collect()
+    gc.freeze()
+    return gc.get_freeze_count()
+
+
 def enter_realtime(program: str, priority: int) -> int:
-    """Put this process under ``SCHED_FIFO`` (the rig's ``realtime.priority``), logging the outcome;
-    returns the priority in effect (0: the normal scheduler)."""
+    """Ready this process for its control loop: :func:`freeze_startup_objects`, then ``SCHED_FIFO``
+    at the rig's ``realtime.priority``, logging the outcome; returns the priority in effect (0: the
+    normal scheduler)."""
+    frozen = freeze_startup_objects()
+    log.debug("%s: %d start-up objects frozen out of the garbage collector", program, frozen)
     if priority == 0:
         return 0
     reason = set_process_priority(priority)
@@ -77,10 +92,12 @@ def enter_realtime(program: str, priority: int) -> int:
 
 @contextlib.contextmanager
 def realtime(program: str, priority: int):
-    """:func:`enter_realtime` for a block, then the normal scheduler again (for a process that does other work after)."""
+    """:func:`enter_realtime` for a block, then the normal scheduler and collector again (for a process
+    that does other work after)."""
     got = enter_realtime(program, priority)
     try:
         yield got
     finally:
+        gc.unfreeze()
         if got:
             set_process_priority(0)

@@ -82,3 +82,21 @@ def test_priorities_outside_0_to_99_are_refused():
     with pytest.raises(RigConfigError, match="priority"):
         rig_config_from_dict({"realtime": {"priority": 120}})
     assert rig_config_from_dict({"realtime": {"priority": 0}}).realtime.priority == 0
+
+
+def test_entering_the_control_loop_freezes_the_start_up_objects_out_of_the_collector():
+    import gc
+
+    from bus.realtime import enter_realtime
+
+    startup = [[k] for k in range(50_000)]  # stands for the imports, models and kernels
+    try:
+        assert enter_realtime("test", 0) == 0
+        assert gc.get_freeze_count() >= len(startup)
+        before = gc.get_freeze_count()
+        later = [[k] for k in range(1000)]
+        gc.collect()
+        assert gc.get_freeze_count() == before, "objects created later stay collectable"
+        del later
+    finally:
+        gc.unfreeze()
