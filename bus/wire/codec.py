@@ -103,9 +103,7 @@ def vector(name: str, value, shape: tuple[int | None, ...], *, finite: bool = Tr
     if type(value) is tuple and len(shape) == 1 and len(value) == shape[0] and (not finite or all(map(math.isfinite, value))):
         # The decoders' path (floats straight from struct.unpack): ~3 us instead of ~9 us, and the
         # solver decodes every hand sample. Anything unusual takes the checked path below.
-        arr = np.array(value, dtype=np.float64)
-        arr.setflags(write=False)
-        return arr
+        return read_only(value)
     try:
         arr = np.array(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:

@@ -125,7 +125,7 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
 def run(quick: bool = False) -> list[dict]:
     from bus import RigKeys, load_rig_config
     from bus.liveliness import LivelinessMonitor
-    from bus.realtime import current_priority, realtime, set_process_priority
+    from bus.realtime import current_priority, realtime
     from bus.rig_config import with_overrides
     from bus.zenoh_transport import ZenohTransport
     from sdc.supervisor import Supervisor
@@ -141,7 +141,6 @@ def run(quick: bool = False) -> list[dict]:
             sup.wait_ready()
             with LivelinessMonitor(transport, keys) as monitor:
                 monitor.wait_for("solver", "echo", 20.0)
-            set_process_priority(rig.realtime.priority)  # the threads the transport started meanwhile too
             time.sleep(1.0)
             floors = {rate: run_rate(transport, keys, rate, floor_duration) for rate in RATES_HZ}
         with Supervisor(echo=False) as sup:
@@ -151,9 +150,8 @@ def run(quick: bool = False) -> list[dict]:
             with LivelinessMonitor(transport, keys) as monitor:
                 monitor.wait_for("solver", "main", 20.0)
                 monitor.wait_for("hubo", "arm", 20.0)
-            set_process_priority(rig.realtime.priority)
-            priority = min(current_priority(c.process.pid) for c in sup.children)
-            priority = min(priority, current_priority())
+            # threads started since realtime() inherited its policy from the threads that started them
+            priority = min([current_priority()] + [current_priority(c.process.pid) for c in sup.children])
             time.sleep(1.0)
             rows = [run_rate(transport, keys, rate, duration) for rate in RATES_HZ]
     for row in rows:

@@ -1,4 +1,5 @@
-"""SO(3) kernels for the control tick (numba, no allocation): the rotation log, quaternion -> matrix.
+"""SO(3) kernels for the control tick (numba; results into ``out`` arrays, 3x3 temporaries only):
+the rotation log and exp, quaternion -> matrix, and the 6D point <-> pose maps of :mod:`solver.rotations`.
 
 They exist beside pinocchio's ``log3`` because a compiled tick calls them without a trip through
 Python (one pinocchio call from Python costs ~2-5 us; a whole fused step costs that).
