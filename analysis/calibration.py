@@ -2,7 +2,7 @@
 
 The paper chose its SVF values "through pilot testing to elicit similar levels of assistance as the
 SDC condition" (section 5.3). Here the level of assistance is the mean deviation of the commanded
-point from the idealized curve (``sdc.simulation``'s ``mean_deviation_m``, position, m): for each
+point from the idealized curve (``simulation``'s ``mean_deviation_m``, position, m): for each
 ``w1`` of the SDC schedule's training trials, simulated participants (``seeds``) run the trial with
 SDC; the same participants run it with virtual fixtures at every ``k_u`` of a grid over [0, 1]; the
 deviation-vs-``k_u`` curve (mean over participants, made non-decreasing by isotonic regression, since
@@ -73,7 +73,7 @@ def _monotone(y: np.ndarray) -> np.ndarray:
 def calibrate(task: str, *, study: str | Study = "paper_hri2018", seeds=(0, 1, 2), grid=None, arm: bool = False,
               progress: Callable[[str], None] | None = None) -> Calibration:
     """Match each SDC training ``w1`` of ``study`` to a ``k_u`` on ``task`` (see the module docstring)."""
-    from sdc.simulation import simulate_trial
+    from simulation import simulate_trial
 
     say = progress or (lambda m: None)
     study = study if isinstance(study, Study) else load_study(study)

@@ -4,7 +4,7 @@ import numpy as np
 
 from robot_bridge.participant import Observation, ParticipantProfile, SimulatedParticipant
 from robot_bridge.participant.minimum_jerk import minimum_jerk
-from sdc.simulation import TrialRecord, simulate_trial
+from simulation import TrialRecord, simulate_trial
 from studies import load_study
 
 

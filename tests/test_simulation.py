@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from sdc.simulation import simulate_trial
+from simulation import simulate_trial
 
 KEYS = {"completion_time_s", "segments_completed", "segments_total", "edge_hits", "max_overshoot_m",
         "mean_deviation_m", "rms_jerk", "path_length_m"}
@@ -66,3 +66,11 @@ def test_the_arm_in_the_loop_tracks_the_command_within_its_limits():
     assert s.tracking_error_mean_m < 0.002  # a smooth stirring path: the arm keeps up
     perfect = simulate_trial("stirring", "sdc", 3, 2, arm=False)
     assert perfect.tracking_error_max_m == 0.0 and s.tracking_error_max_m > 0.0
+
+
+def test_simulation_imports_nothing_above_it():
+    """The simulation sits below `analysis/` and the `sdc` command line: importing it loads neither."""
+    code = ("import sys, simulation; bad = sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('sdc', 'analysis', 'server', 'console')); print(bad); sys.exit(1 if bad else 0)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr

@@ -27,7 +27,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def _run(args) -> int:
-    from sdc.simulation import simulate_trial
+    from simulation import simulate_trial
     from studies import load_study
 
     study = load_study(args.study)

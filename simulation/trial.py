@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robot_bridge.participant import Observation, ParticipantProfile, SimulatedParticipant
-from sdc.trial_metrics import TrialMetrics, TrialSummary
+from simulation.trial_metrics import TrialMetrics, TrialSummary
 from solver import EdgeBand, TaskMachine
 from solver.tool_tracker import ToolTracker
 from studies import Study, load_study
