@@ -1,6 +1,7 @@
 """The simulated participant: human-like, seeded, closed loop on the robot."""
 
 import numpy as np
+from scipy.signal import butter, sosfiltfilt
 
 from robot_bridge.participant import Observation, ParticipantProfile, SimulatedParticipant
 from robot_bridge.participant.minimum_jerk import minimum_jerk
@@ -39,7 +40,11 @@ def test_hand_motion_is_human_like_smooth_with_tremor():
     hand = rec.arrays()["hand"][:, :3]
     speed = np.linalg.norm(np.diff(hand, axis=0), axis=1) * 100
     assert speed.max() < 1.2  # m/s: a reach, not a jump
-    assert np.std(np.diff(hand, n=2, axis=0)) > 0  # never perfectly still: tremor
+    # The tremor is the profile's: band-passed to 7-13 Hz (the reach itself has next to nothing there),
+    # each axis carries the profile's RMS tremor_m (measured 0.99x with seed 2; 2.5e-5 m with it zeroed).
+    band = sosfiltfilt(butter(4, [7.0, 13.0], btype="bandpass", fs=100.0, output="sos"), hand, axis=0)
+    rms = np.sqrt(np.mean(band**2, axis=0))
+    assert np.allclose(rms, ParticipantProfile.sample(2).tremor_m, rtol=0.15), rms
 
 
 def test_closed_loop_the_participant_reacts_to_where_the_tool_is():

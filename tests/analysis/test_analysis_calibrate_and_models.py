@@ -22,10 +22,24 @@ def test_calibrate_gives_a_monotone_table():
     assert all(np.diff(result.svf_fitted_m) >= 0)
     k_u = [r.k_u for r in result.rows]
     assert all(b >= a for a, b in zip(k_u, k_u[1:])) and all(0.0 <= k <= 1.0 for k in k_u)
-    for r in result.rows:  # the matched k_u reproduces the SDC deviation whenever it is inside the SVF range
-        if r.in_range:
-            assert r.svf_deviation_m == pytest.approx(r.sdc_deviation_m, rel=1e-6)
     assert [r.schedule_k_u for r in result.rows] == [0.1, 0.4, 0.7, 1.0]
+
+
+def test_calibrate_inverts_the_svf_curve_inside_its_range_and_clips_outside():
+    # On pouring the SDC deviations of the early trials fall inside the SVF curve's range, the late
+    # ones above it (toy_on_peg's SVF range is too narrow to hold any): both branches are checked.
+    result = calibrate("pouring", seeds=(0, 1), grid=(0.0, 0.5, 1.0))
+    low, high = result.svf_fitted_m[0], result.svf_fitted_m[-1]
+    inside = [r for r in result.rows if r.in_range]
+    assert len(inside) >= 1 and len(inside) < len(result.rows), result.rows
+    for r in result.rows:
+        assert r.in_range == (low <= r.sdc_deviation_m <= high)
+        if r.in_range:  # the matched k_u reproduces the SDC deviation on the fitted curve
+            assert 0.0 < r.k_u < 1.0
+            assert r.svf_deviation_m == pytest.approx(r.sdc_deviation_m, rel=1e-6)
+        else:  # clipped to the nearer end, which it then reports
+            assert r.k_u == (1.0 if r.sdc_deviation_m > high else 0.0)
+            assert r.svf_deviation_m == pytest.approx(high if r.k_u == 1.0 else low, rel=1e-9)
 
 
 def test_calibrate_cli_json_and_bad_grid(capsys):

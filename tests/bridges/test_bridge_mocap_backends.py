@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 from bridge_helpers import Recorder, wait_until
@@ -97,24 +99,57 @@ def test_gizmo_reports_the_pose_set_on_its_key():
         assert gizmo.read().valid is False
 
 
-def test_bridge_publishes_at_rate_with_sequence_and_marks_stale_invalid():
+def test_bridge_publishes_at_rate_with_sequence_and_marks_stale_invalid(tmp_path):
     hub = MemoryHub()
     side, test = MemoryTransport(hub), MemoryTransport(hub)
     samples, events = Recorder(), Recorder()
     test.subscribe(KEYS.mocap_hand, samples)
     test.subscribe(KEYS.events, events)
     gizmo = GizmoBackend(side, KEYS)
-    bridge = MocapBridge(side, KEYS, gizmo, rate_hz=200.0, stale_timeout_s=0.1).start()
+    rate_hz = 200.0
+    bridge = MocapBridge(side, KEYS, gizmo, rate_hz=rate_hz, stale_timeout_s=0.1).start()
     try:
+        t0 = time.monotonic()
         assert wait_until(lambda: len(samples.snapshot()) >= 10, 2.0)
         got = [HandSample.from_bytes(p) for _, p in samples.snapshot()]
         assert not any(s.valid for s in got)  # nothing set yet: invalid, never a zero pose
         gizmo.set_pose(HandSample(seq=0, t_ns=now_ns(), valid=True, position=[0.1, 0.2, 0.3], quaternion=[0, 0, 0, 1]))
         assert wait_until(lambda: HandSample.from_bytes(samples.snapshot()[-1][1]).valid, 1.0)
+        time.sleep(0.3)
+        n, elapsed = len(samples.snapshot()), time.monotonic() - t0
         seqs = [HandSample.from_bytes(p).seq for _, p in samples.snapshot()]
-        assert seqs == list(range(1, len(seqs) + 1))
+        assert seqs[:n] == list(range(1, n + 1))
+        # at the rate: a loaded machine can only make it slower, so the bound that catches a missing
+        # pacing is the upper one (one period of slack at each end)
+        assert 10 <= n <= elapsed * rate_hz + 2, (n, elapsed)
         kinds = [Event.from_bytes(p).kind for _, p in events.snapshot()]
         assert "mocap.body_found" in kinds
+    finally:
+        bridge.close()
+
+
+def test_bridge_marks_a_pose_older_than_the_stale_timeout_invalid(tmp_path):
+    # A tracker that delivered one pose and then nothing: the bridge, driven tick by tick on an
+    # injected clock, republishes it while it is at most stale_timeout_s old, then invalid samples.
+    hub = MemoryHub()
+    side, test = MemoryTransport(hub), MemoryTransport(hub)
+    samples, events = Recorder(), Recorder()
+    test.subscribe(KEYS.mocap_hand, samples)
+    test.subscribe(KEYS.events, events)
+    clock = Clock()
+    replay = ReplayBackend(_csv(tmp_path, ["0,0.1,0.2,0.3,0,0,0,1"]), loop=False, clock=clock)
+    offset_ns = [0]
+    bridge = MocapBridge(side, KEYS, replay, rate_hz=100.0, stale_timeout_s=0.1, clock_ns=lambda: now_ns() + offset_ns[0])
+    try:
+        for offset_s in (0.0, 0.05, 0.09, 0.2, 0.5):
+            offset_ns[0] = int(offset_s * 1e9)
+            bridge.tick()
+        got = [HandSample.from_bytes(p) for _, p in samples.snapshot()]
+        assert [s.valid for s in got] == [True, True, True, False, False]
+        assert [s.seq for s in got] == [1, 2, 3, 4, 5]
+        assert np.allclose(got[2].position, [0.1, 0.2, 0.3]) and got[2].t_ns == got[0].t_ns  # the same pose, repeated
+        kinds = [Event.from_bytes(p).kind for _, p in events.snapshot()]
+        assert kinds == ["mocap.body_found", "mocap.body_lost"]
     finally:
         bridge.close()
 
