@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
+import socketserver
 import subprocess
 import sys
 import threading
@@ -86,3 +88,46 @@ class ProcessPool:
             except Exception:  # noqa: BLE001 - keep cleaning up the others
                 proc.proc.kill()
                 proc.proc.wait(5.0)
+
+
+class FakeHuboServer(socketserver.ThreadingTCPServer):
+    """A minimal sdc-hubo/1 server: applies commands instantly, records them; ``silent`` stops answering
+    (all but the hello) while set, so a test can make the device fail and come back."""
+
+    allow_reuse_address = True
+    daemon_threads = True
+
+    def __init__(self, *, hello_ok=True, reply_garbage=False, silent=False, port: int = 0) -> None:
+        self.commands: list[dict] = []
+        self.hello_ok, self.reply_garbage, self.silent = hello_ok, reply_garbage, silent
+        self.q = [0.0] * 7
+        super().__init__(("127.0.0.1", port), _Handler)
+        threading.Thread(target=self.serve_forever, daemon=True).start()
+
+    @property
+    def port(self) -> int:
+        return self.server_address[1]
+
+
+class _Handler(socketserver.StreamRequestHandler):
+    def handle(self) -> None:
+        srv: FakeHuboServer = self.server  # type: ignore[assignment]
+        for line in self.rfile:
+            msg = json.loads(line)
+            if msg["op"] == "hello":
+                ok = srv.hello_ok and msg["protocol"] == "sdc-hubo" and len(msg["joints"]) == 7
+                reply = {"op": "hello", "ok": ok, "version": 1, **({} if ok else {"error": "joints not driven"})}
+            elif srv.silent:
+                continue
+            elif srv.reply_garbage:
+                self.wfile.write(b"garbage\n")
+                continue
+            elif msg["op"] == "command":
+                srv.commands.append(msg)
+                srv.q = msg["q"]
+                reply = {"op": "state", "t_ns": 1, "q": srv.q, "dq": [0.0] * 7, "gripper": msg["gripper"]}
+            elif msg["op"] == "read":
+                reply = {"op": "state", "t_ns": 1, "q": srv.q, "dq": [0.0] * 7, "gripper": 0.0}
+            else:
+                reply = {"op": "error", "error": f"unknown op {msg['op']}"}
+            self.wfile.write(json.dumps(reply).encode() + b"\n")

@@ -6,10 +6,11 @@ import time
 
 import numpy as np
 import pytest
-from bridge_helpers import Recorder, wait_until
+from bridge_helpers import FakeHuboServer, Recorder, free_port, wait_until
 
 from bus import Event, HoldReason, JointCommand, JointState, MemoryHub, MemoryTransport, RigKeys, TrialControl, now_ns
 from robot_bridge.hubo import HuboBridge, JointLimits, RealHubo, SimHubo
+from robot_bridge.hubo.bridge import RECONNECT_PERIOD_S
 
 LIMITS = JointLimits(lower=-np.ones(7), upper=np.ones(7), velocity=np.full(7, 1.5))
 KEYS = RigKeys("t")
@@ -95,17 +96,36 @@ def test_estop_latches_until_reset(rig):
 
 
 def test_device_failure_is_reported_and_retried():
+    # The controller is not there yet: the bridge reports and retries (every RECONNECT_PERIOD_S) with
+    # its liveliness up; the server appears and states flow; it stops answering mid-run: reported,
+    # held, reconnected; it answers again: states flow again.
+    port = free_port()
     hub = MemoryHub()
     side, test_side = MemoryTransport(hub), MemoryTransport(hub)
-    events = Recorder()
+    events, states, alive = Recorder(), Recorder(), Recorder()
     test_side.subscribe(KEYS.events, events)
-    alive = Recorder()
+    test_side.subscribe(KEYS.robot_state, states)
     test_side.watch_liveliness(KEYS.alive_all, alive)
-    bridge = HuboBridge(side, KEYS, RealHubo("127.0.0.1", 9, joint_names=LIMITS.names, timeout_s=0.05), LIMITS).start()
+    errors = lambda: [e for e in _events(events) if e.kind == "hubo.device_error"]  # noqa: E731
+    bridge = HuboBridge(side, KEYS, RealHubo("127.0.0.1", port, joint_names=LIMITS.names, timeout_s=0.2), LIMITS).start()
+    server = None
     try:
-        assert wait_until(lambda: any(Event.from_bytes(p).kind == "hubo.device_error" for _, p in events.snapshot()), 2.0)
+        assert wait_until(lambda: len(errors()) >= 2, 3 * RECONNECT_PERIOD_S + 2.0), _events(events)  # tried again
+        assert all("cannot reach" in e.message for e in errors())
         assert (KEYS.alive("hubo", "arm"), True) in alive.snapshot()  # alive while retrying
+        assert states.snapshot() == []
+        server = FakeHuboServer(port=port)
+        assert wait_until(lambda: len(states.snapshot()) >= 5, RECONNECT_PERIOD_S + 5.0)  # connected on a retry
+        n_errors = len(errors())
+        server.silent = True  # the controller stops answering mid-run
+        assert wait_until(lambda: any("reconnecting" in e.message for e in errors()[n_errors:]), 5.0)
+        server.silent = False
+        n_states = len(states.snapshot())
+        assert wait_until(lambda: len(states.snapshot()) >= n_states + 5, RECONNECT_PERIOD_S + 5.0)  # and back
     finally:
         bridge.close()
         side.close()
         test_side.close()
+        if server is not None:
+            server.shutdown()
+            server.server_close()
