@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import time
 
+import pytest
+
 from bus import RigKeys, load_rig_config
 from bus.liveliness import LivelinessMonitor
 from bus.rig_config import with_overrides
@@ -13,6 +15,8 @@ from sdc.bench import pipeline
 from sdc.supervisor import Supervisor
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_the_echo_peer_answers_every_hand_sample_with_its_seq_and_source_time():
     port = free_port()
     rig = with_overrides(load_rig_config(), zenoh={"port": port})

@@ -12,6 +12,7 @@ KEYS = {"completion_time_s", "segments_completed", "segments_total", "edge_hits"
         "mean_deviation_m", "rms_jerk", "path_length_m"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("task", ["toy_on_peg", "pouring", "stirring"])
 def test_section_3_2_sdc_never_overshoots_a_segment_goal_by_more_than_1_cm(task):
     for condition, trials in (("sdc", (2, 3, 4, 5)), ("overhelp", (2,))):

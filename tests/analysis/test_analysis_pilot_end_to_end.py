@@ -5,10 +5,13 @@ from __future__ import annotations
 import csv
 import json
 
+import pytest
+
 from sdc.cli import main
 from server import read_trial_log
 
 
+@pytest.mark.slow
 def test_pilot_then_analyze_end_to_end(tmp_path, capsys):
     session = tmp_path / "pilot"
     code = main(["pilot", "--participants", "4", "--seed", "5", "--tasks", "toy_on_peg", "--practice", "none",

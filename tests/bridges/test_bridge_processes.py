@@ -13,6 +13,8 @@ from bus import Event, HandSample, HoldReason, JointCommand, JointState, Livelin
 from bus.rig_config import LivelinessSettings
 from bus.zenoh_transport import ZenohTransport
 
+pytestmark = pytest.mark.integration  # real `sdc` processes over real Zenoh
+
 RIG = "it"
 KEYS = RigKeys(RIG)
 START_Q = np.array([0.0, 0.0, 0.0, -1.57, 0.0, 0.0, 0.0])

@@ -16,6 +16,8 @@ import threading
 import time
 from pathlib import Path
 
+import pytest
+
 from helpers import free_port  # noqa: F401 - the console tests import it from here
 
 CHROMIUM = "/usr/bin/chromium"
@@ -30,6 +32,12 @@ def chromium_missing_reason() -> str | None:
     except ImportError:
         return "the playwright Python package is missing (pip install -e .[dev])"
     return None
+
+
+skip_without_chromium = pytest.mark.skipif(
+    chromium_missing_reason() is not None and not os.environ.get("CI"), reason=chromium_missing_reason() or "")
+"""Skips a browser test on a developer's machine without chromium; under CI (``CI`` set) it runs and
+fails instead, so a missing install step cannot hide behind a skip."""
 
 
 def launch_chromium(playwright):

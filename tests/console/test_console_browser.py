@@ -9,10 +9,10 @@ import zipfile
 
 import pytest
 
-from console_helpers import (DemoProcess, button, press, canvas_variance, chromium_missing_reason, field, launch_chromium,
+from console_helpers import (skip_without_chromium, DemoProcess, button, press, canvas_variance, field, launch_chromium,
                              open_console, tab, wait_for_attribute)
 
-pytestmark = pytest.mark.skipif(chromium_missing_reason() is not None, reason=chromium_missing_reason() or "")
+pytestmark = [pytest.mark.browser, pytest.mark.integration, pytest.mark.slow, skip_without_chromium]
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,11 @@ import sys
 import time
 import urllib.request
 
+import pytest
+
 from console_helpers import free_port
+
+pytestmark = pytest.mark.integration  # a real `sdc console` process
 
 
 def _console(tmp_path, *args):

@@ -7,10 +7,10 @@ import pytest
 
 from server import read_trial_log
 
-from console_helpers import (DemoProcess, button, press, chromium_missing_reason, field, launch_chromium, open_console, tab,
+from console_helpers import (skip_without_chromium, DemoProcess, button, press, field, launch_chromium, open_console, tab,
                              wait_for_attribute)
 
-pytestmark = pytest.mark.skipif(chromium_missing_reason() is not None, reason=chromium_missing_reason() or "")
+pytestmark = [pytest.mark.browser, pytest.mark.integration, pytest.mark.slow, skip_without_chromium]
 
 
 def test_kill9_mid_trial_resumes_at_the_same_trial(tmp_path):

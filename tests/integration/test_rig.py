@@ -25,6 +25,8 @@ from solver.robot import load_arm_model
 
 from helpers import free_port
 
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
+
 QUAT = np.array([0.0, 0.0, 0.0, 1.0])
 
 

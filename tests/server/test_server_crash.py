@@ -13,6 +13,8 @@ from mcap.reader import NonSeekingReader
 from server import FakeClock, Session, TrialState, read_trial_log
 from server_helpers import study_file
 
+pytestmark = pytest.mark.integration  # a real child process, killed with SIGKILL
+
 CHILD = Path(__file__).with_name("server_crash_child.py")
 
 
