@@ -32,6 +32,7 @@ from server.channels import (
 )
 from server.clock import Clock, MonotonicClock
 from server.errors import RecorderError
+from server.foxglove_log import FoxgloveScene
 
 log = logging.getLogger("server.recorder")
 
@@ -51,6 +52,8 @@ class TrialRecorder:
     agree); None takes one when the file is opened.
     ``own_sources``: event sources on the bus to skip because they are recorded directly
     (the server's own events arrive both ways).
+    ``foxglove``: the scene written on Foxglove's standard schemas beside the raw channels
+    (:mod:`server.foxglove_log`); True: the arm alone; False: none.
     """
 
     def __init__(
@@ -67,6 +70,7 @@ class TrialRecorder:
         compression: str = "zstd",
         wall_ns: Callable[[], int] = time.time_ns,
         anchor_ns: tuple[int, int] | None = None,
+        foxglove: FoxgloveScene | bool = True,
     ) -> None:
         if transport is not None and keys is None:
             raise RecorderError("a recorder on a transport needs the rig's keys (RigKeys(rig))")
@@ -85,6 +89,7 @@ class TrialRecorder:
         self._metadata = dict(metadata or {})
         self._wall_ns = wall_ns
         self._anchor = anchor_ns
+        self._foxglove: FoxgloveScene | None = FoxgloveScene() if foxglove is True else (foxglove or None)
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
         self._thread: threading.Thread | None = None
         self._subscription = None
@@ -133,6 +138,8 @@ class TrialRecorder:
             })
             if self._metadata:
                 self._writer.add_metadata("sdc.trial", {str(k): str(v) for k, v in self._metadata.items()})
+            if self._foxglove is not None:
+                self._start_foxglove_locked()
             self._flush_locked()
             self._state = "running"
             self._thread = threading.Thread(target=self._run, name=f"recorder {self.path.name}", daemon=True)
@@ -140,6 +147,13 @@ class TrialRecorder:
         if self.transport is not None:
             self._subscription = self.transport.subscribe(self.keys.all, self._on_payload)
         return self
+
+    def _start_foxglove_locked(self) -> None:
+        t = self._log_time(self.clock.now_ns())
+        for name, media_type, data in self._foxglove.attachments():
+            self._writer.add_attachment(create_time=t, log_time=t, name=name, media_type=media_type, data=data)
+        for spec, message in self._foxglove.initial(t):
+            self._write_locked(spec, t, message, t)
 
     def close(self, summary: dict | None = None) -> None:
         """Stop receiving, write everything queued, ``summary`` on ``/trial/summary``, finish the file."""
@@ -255,6 +269,9 @@ class TrialRecorder:
         if suffix == "events" and message.get("source") in self.own_sources:
             return
         self._write(spec, log_time, message, source_ns)
+        if self._foxglove is not None:
+            for scene_spec, scene_message in self._foxglove.on_message(suffix, message, log_time):
+                self._write(scene_spec, log_time, scene_message, log_time)
 
     def _reject(self, log_time: int, key: str, payload: bytes, reason: str) -> None:
         self.malformed[key] += 1
@@ -265,19 +282,22 @@ class TrialRecorder:
         self._write(REJECTED, log_time, rejected_message(key, reason, payload), log_time)
 
     def _write(self, spec: ChannelSpec, log_time: int, message: dict, publish_time: int) -> None:
-        data = json.dumps(message, separators=(",", ":"), allow_nan=False).encode()
         with self._lock:
-            channel = self._channels.get(spec.topic)
-            if channel is None:
-                schema = self._schemas.get(spec.schema_name)
-                if schema is None:
-                    schema = self._writer.register_schema(spec.schema_name, "jsonschema", spec.schema_bytes())
-                    self._schemas[spec.schema_name] = schema
-                channel = self._writer.register_channel(spec.topic, "json", schema)
-                self._channels[spec.topic] = channel
-            self.counts[spec.topic] += 1
-            self._writer.add_message(channel, log_time=max(int(log_time), 0), data=data,
-                                     publish_time=max(int(publish_time), 0), sequence=self.counts[spec.topic] & 0xFFFFFFFF)
+            self._write_locked(spec, log_time, message, publish_time)
+
+    def _write_locked(self, spec: ChannelSpec, log_time: int, message: dict, publish_time: int) -> None:
+        data = json.dumps(message, separators=(",", ":"), allow_nan=False).encode()
+        channel = self._channels.get(spec.topic)
+        if channel is None:
+            schema = self._schemas.get(spec.schema_name)
+            if schema is None:
+                schema = self._writer.register_schema(spec.schema_name, "jsonschema", spec.schema_bytes())
+                self._schemas[spec.schema_name] = schema
+            channel = self._writer.register_channel(spec.topic, "json", schema)
+            self._channels[spec.topic] = channel
+        self.counts[spec.topic] += 1
+        self._writer.add_message(channel, log_time=max(int(log_time), 0), data=data,
+                                 publish_time=max(int(publish_time), 0), sequence=self.counts[spec.topic] & 0xFFFFFFFF)
 
     def _flush_locked(self) -> None:
         self._writer.flush()

@@ -46,6 +46,7 @@ from server.database import SessionDatabase, dumps
 from server.errors import ParticipantError, QuestionnaireError, SessionError, TrialStateError
 from server.participants import Participant, check_participant_id
 from server.questionnaire import check_answers
+from server.foxglove_log import FoxgloveScene
 from server.recorder import TrialRecorder
 from server.schedule import PRACTICE_MODES, PracticeMode, TrialSlot, build_plan
 from server.summary import summary_tables, write_atomic
@@ -667,8 +668,12 @@ class Session:
         return self._anchor_ns[0] + self.clock.now_ns() - self._anchor_ns[1]
 
     def _default_recorder(self, path: Path, metadata: dict) -> TrialRecorder:
+        task = metadata.get("task")
+        scene = (FoxgloveScene(task=self.study.task(task), segments=self.study.segments(task))
+                 if task in self.study.task_names else True)
         return TrialRecorder(path, transport=self.transport, keys=self.keys, clock=self.clock,
-                             metadata={k: str(v) for k, v in metadata.items()}, own_sources=(self.source,), anchor_ns=self._anchor_ns).start()
+                             metadata={k: str(v) for k, v in metadata.items()}, own_sources=(self.source,),
+                             anchor_ns=self._anchor_ns, foxglove=scene).start()
 
     def _control(self, action: str, info: TrialInfo | None, condition: str | None) -> None:
         if self.transport is None:

@@ -15,7 +15,9 @@ def test_every_stream_and_event_is_recorded_with_json_schemas(tmp_path):
     transport = MemoryTransport()
     clock = FakeClock()
     path = tmp_path / "trial.mcap"
-    with TrialRecorder(path, transport=transport, keys=KEYS, clock=clock, metadata={"task": "stirring"}) as rec:
+    # The raw channels alone (the Foxglove scene beside them: tests/server/test_foxglove_log.py).
+    with TrialRecorder(path, transport=transport, keys=KEYS, clock=clock, metadata={"task": "stirring"},
+                       foxglove=False) as rec:
         for key, payload in one_of_each(KEYS).items():
             transport.publish(key, payload)
             clock.advance(0.01)
