@@ -26,12 +26,15 @@ import abc
 import logging
 from typing import Callable
 
+from bus.rate_limited_log import RateLimitedLog
+
 Callback = Callable[[str, bytes], None]
 """``callback(key, payload)`` of a subscription."""
 LivelinessCallback = Callable[[str, bool], None]
 """``on_change(key, alive)`` of a liveliness watch."""
 
 log = logging.getLogger("bus")
+_quiet = RateLimitedLog(log)
 
 
 class Closable(abc.ABC):
@@ -108,8 +111,11 @@ class Transport(abc.ABC):
 
 
 def safe_call(fn, *args) -> None:
-    """Run a user callback, logging (never raising) its exception: a bad callback must not kill the transport."""
+    """Run a user callback, logging (never raising) its exception: a bad callback must not kill the transport.
+
+    Logged rate-limited per callback (the first with its traceback, then a count at most every 10 s)."""
     try:
         fn(*args)
     except Exception:  # noqa: BLE001 - callbacks are user code; the transport must survive them
-        log.exception("bus: callback %r raised; ignored", getattr(fn, "__qualname__", fn))
+        name = getattr(fn, "__qualname__", repr(fn))
+        _quiet.exception(f"callback {name} raised", "bus: callback %r raised; ignored", name)

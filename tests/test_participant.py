@@ -63,3 +63,14 @@ def test_closed_loop_the_participant_reacts_to_where_the_tool_is():
         hands[label] = out.hand_pose6
     # Seeing the tool stop 3 cm above the goal, the participant pushes the hand lower to correct it.
     assert hands["tool 3 cm short"][2] < hands["tool on target"][2] - 0.01
+
+
+def test_a_segment_index_out_of_range_is_clamped_never_an_index_error():
+    """Issue 11: a forged ``segment.complete`` with segment -10 once made every tick raise IndexError."""
+    study = load_study()
+    specs = study.segments("toy_on_peg")
+    start = study.start_pose("toy_on_peg")
+    p = SimulatedParticipant(specs, start, ParticipantProfile.sample(4), seed=4, metric=study.metric)
+    for k, index in enumerate([0, -9, -9, 10**6, 1, -1]):
+        out = p.step(k / 100, Observation(start, index))
+        assert np.all(np.isfinite(out.hand_pose6))

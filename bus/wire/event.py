@@ -7,6 +7,8 @@ from typing import Annotated, Literal
 import pydantic
 
 from bus.clock import now_ns
+from bus.errors import WireError
+from bus.wire.event_kinds import check_event
 from bus.wire.json_codec import decode_json, encode_json
 
 
@@ -61,5 +63,10 @@ class Event(pydantic.BaseModel):
 
     @classmethod
     def from_bytes(cls, data) -> "Event":
-        """Decode and validate; raises :class:`bus.errors.WireError` naming the field and what is allowed."""
-        return decode_json(cls, data)
+        """Decode and validate, the detail and the sender's role per kind too (:mod:`bus.wire.event_kinds`);
+        raises :class:`bus.errors.WireError` naming the field and what is allowed."""
+        event = decode_json(cls, data)
+        reason = check_event(event)
+        if reason is not None:
+            raise WireError(f"Event: {reason}")
+        return event

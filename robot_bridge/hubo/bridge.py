@@ -19,6 +19,7 @@ import threading
 import time
 
 from bus import EventKind, HoldReason, JointCommand, JointState, RigKeys, TrialControl, WireError, now_ns
+from bus.rate_limited_log import RateLimitedLog
 from bus.reporter import EventReporter
 from bus.transport import Transport
 from robot_bridge.fixed_rate import BackgroundLoop, FixedRate
@@ -28,6 +29,7 @@ from robot_bridge.hubo.limits import JointLimits
 from robot_bridge.hubo.safety import SafetyFilter
 
 log = logging.getLogger("robot_bridge.hubo")
+quiet = RateLimitedLog(log)
 
 RECONNECT_PERIOD_S = 1.0
 """Wait between two device reconnection attempts (s)."""
@@ -202,7 +204,7 @@ class HuboBridge(BackgroundLoop):
                 if not self._tick_once(now - last):
                     continue  # reconnect at once
             except Exception:  # noqa: BLE001 - the loop must keep the arm safe; log and go on
-                log.exception("hubo bridge tick failed")
+                quiet.exception("tick failed", "hubo bridge tick failed")
             last = now
             schedule.wait(stop)
 

@@ -6,8 +6,8 @@
 Every tick (1 / ``rate_hz`` s) it publishes one :class:`bus.wire.HandSample` with the next sequence
 number: the newest pose from the backend if it is at most ``stale_timeout_s`` old (``t_ns`` stays the
 backend's, so a repeated pose is recognisable), otherwise an invalid sample (occluded, missing, not
-connected yet). Losing and finding the body are reported as ``mocap.body_lost`` / ``mocap.body_found``
-events. The liveliness token is declared before the backend connects and stays up while it retries.
+connected yet, or the backend's read failed: logged rate-limited, the stream goes on). Losing and
+finding the body are reported as ``mocap.body_lost`` / ``mocap.body_found`` events. The liveliness token is declared before the backend connects and stays up while it retries.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import threading
 import time
 
 from bus import EventKind, HandSample, RigKeys, now_ns
+from bus.rate_limited_log import RateLimitedLog
 from bus.reporter import EventReporter
 from bus.transport import Transport
 from robot_bridge.fixed_rate import BackgroundLoop, FixedRate
@@ -24,6 +25,7 @@ from robot_bridge.mocap.backends.backend import MocapBackend
 from robot_bridge.mocap.errors import MocapError
 
 log = logging.getLogger("robot_bridge.mocap")
+quiet = RateLimitedLog(log)
 
 
 class MocapBridge(BackgroundLoop):
@@ -67,12 +69,18 @@ class MocapBridge(BackgroundLoop):
         self._pub = transport.declare_publisher(keys.mocap_hand, **vars(keys.delivery(keys.mocap_hand)))
 
     def _tick(self) -> None:
-        fresh = self.backend.read()
+        try:
+            fresh = self.backend.read()
+            failed = False
+        except Exception:  # noqa: BLE001 - a failed read is an invalid sample, never a silent stream
+            quiet.exception(f"{self.backend.name} read failed", "mocap %s: the %s backend's read failed; publishing an invalid sample",
+                            self.name, self.backend.name)
+            fresh, failed = None, True
         if fresh is not None:
             self._latest = fresh
         now = self.clock_ns()
         latest = self._latest
-        if latest is not None and latest.valid and now - latest.t_ns <= self.stale_timeout_ns:
+        if not failed and latest is not None and latest.valid and now - latest.t_ns <= self.stale_timeout_ns:
             sample = latest  # published under the bridge's sequence number below
         else:
             sample = HandSample.missing(seq=self.seq + 1, t_ns=latest.t_ns if latest is not None and not latest.valid else now)
@@ -104,7 +112,7 @@ class MocapBridge(BackgroundLoop):
             try:
                 self._tick()
             except Exception:  # noqa: BLE001 - keep publishing; a backend hiccup must not end the bridge
-                log.exception("mocap bridge tick failed")
+                quiet.exception("tick failed", "mocap bridge tick failed")
             schedule.wait(stop)
 
     def close(self) -> None:

@@ -181,9 +181,12 @@ class SimulatedParticipant:
         self.hand = np.concatenate([pos, circle.rotation])
 
     def step(self, t: float, observation: Observation) -> ParticipantOutput:
-        """The hand pose and gripper at time ``t`` (s), having seen ``observation``."""
-        if observation.segment_index != self._segment:
-            self._begin_segment(observation.segment_index, t)
+        """The hand pose and gripper at time ``t`` (s), having seen ``observation``.
+
+        A segment index outside ``0..len(segments)`` (``len``: the task is done) is taken as the nearest end."""
+        index = min(max(int(observation.segment_index), 0), len(self.segments))
+        if index != self._segment:
+            self._begin_segment(index, t)
         if self._segment < len(self.segments):
             if self._stir is not None:
                 self._stir_step(t, observation)

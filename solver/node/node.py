@@ -33,6 +33,7 @@ import numpy as np
 
 from bus import EventKind, HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl, now_ns
 from bus.liveliness import LivelinessMonitor
+from bus.rate_limited_log import RateLimitedLog
 from bus.reporter import EventReporter
 from bus.rig_config import RigConfig
 from bus.transport import Transport
@@ -45,6 +46,7 @@ from solver.tool_tracker import ToolTracker
 from studies import Study, StudyError
 
 log = logging.getLogger("solver.node")
+quiet = RateLimitedLog(log)
 
 RESET_SPEED_FRACTION = 0.5
 """A reset moves the joints at this share of their velocity limits."""
@@ -134,7 +136,7 @@ class SolverNode:
             try:
                 self._on_sample(sample, now)
             except Exception:  # noqa: BLE001 - the node must survive anything; the arm then holds
-                log.exception("solver tick failed")
+                quiet.exception("tick failed", "solver tick failed")
                 self._hold("internal error")
 
     def _on_control(self, key: str, payload: bytes) -> None:

@@ -179,3 +179,33 @@ def test_factory_picks_the_configured_backend_and_names_problems(tmp_path):
     assert isinstance(make_mocap_backend(rig.mocap, ctx(rig)), ReplayBackend)
     times, poses = load_replay_csv(path)
     assert times.shape == (1,) and poses.shape == (1, 7)
+
+
+class _Failing(GizmoBackend):
+    """A backend whose read raises after a valid pose was seen (issue 11: the bridge must say so on the stream)."""
+
+    fail = False
+
+    def read(self):
+        if self.fail:
+            raise RuntimeError("tracker read failed")
+        return super().read()
+
+
+def test_a_backend_read_failure_is_published_as_an_invalid_sample_and_logged_once(caplog):
+    hub = MemoryHub()
+    side, test = MemoryTransport(hub), MemoryTransport(hub)
+    samples = Recorder()
+    test.subscribe(KEYS.mocap_hand, samples)
+    backend = _Failing(side, KEYS)
+    bridge = MocapBridge(side, KEYS, backend, rate_hz=100.0, stale_timeout_s=0.5)
+    backend.set_pose(HandSample(seq=0, t_ns=now_ns(), valid=True, position=[0.1, 0.2, 0.3], quaternion=[0, 0, 0, 1]))
+    bridge.tick()
+    backend.fail = True
+    with caplog.at_level("ERROR", logger="robot_bridge.mocap"):
+        for _ in range(50):
+            bridge.tick()
+    got = [HandSample.from_bytes(p) for _, p in samples.snapshot()]
+    assert got[0].valid and len(got) == 51 and not any(s.valid for s in got[1:])  # a sample every tick, invalid
+    assert len([r for r in caplog.records if "read failed" in r.getMessage()]) == 1
+    bridge.close()

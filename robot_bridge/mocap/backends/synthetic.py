@@ -99,13 +99,21 @@ class SyntheticParticipantBackend(MocapBackend):
             self._tool6 = pose6_from_pose(p, R, self.reference_rotation)
 
     def _on_event(self, key: str, payload: bytes) -> None:
+        # Event.from_bytes refuses a segment.complete that is not the solver's or whose segment is out of
+        # range (a forged one once stopped this stream: IndexError every tick); the rest is checked here.
         try:
             event = Event.from_bytes(payload)
-        except WireError:
+        except WireError as exc:
+            if self.reporter:
+                self.reporter.rejected(key, str(exc))
             return
         if event.kind == "segment.complete":
             with self._lock:
-                self._segment = int(event.detail.get("segment", self._segment)) + 1
+                if self._participant is None:
+                    return
+                # The task moves forward one segment at a time, never past its last one.
+                n = len(self._participant.segments)
+                self._segment = min(max(self._segment, int(event.detail["segment"]) + 1), n)
 
     def _on_control(self, key: str, payload: bytes) -> None:
         try:
