@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from solver.errors import SolverError
 from solver.robot import ik_kernel as K
 from solver.robot.model import ArmModel
-from solver.robot.self_collision import FOREARM_RADIUS_M, HAND_RADIUS_M, OBSTACLES, obstacle_array
+from solver.robot.self_collision import obstacle_array
 from solver.validation import finite_array, number_in
 
 Q_PREVIOUS_TOLERANCE_RAD = 1e-6
@@ -52,7 +52,7 @@ class IkConfig(BaseModel):
         1.0, ge=0, description="Null-space pull toward posture_q: share (1/s) of the posture offset wanted per second."
     )
     posture_q: tuple[float, ...] | None = Field(
-        None, description="Rest posture (rad, 7 values) for the redundant DOF; None = the model's start_q."
+        None, description="Rest posture (rad, one value per joint) for the redundant DOF; None = the model's start_q."
     )
     damping_min: float = Field(1e-8, ge=0, description="Constant damping (m^2/rad^2) of the Gauss-Newton step.")
     damping_error_gain: float = Field(
@@ -104,7 +104,7 @@ class IkResult:
     """Outcome of one tick."""
 
     q: np.ndarray
-    """Joint command (rad, (7,)), always within limits and within velocity_limit*dt of q_previous."""
+    """Joint command (rad, (nq,)), always within limits and within velocity_limit*dt of q_previous."""
     reachable: bool
     """True when the tool reached the goal within IkConfig.reach_* this tick."""
     position_error_m: float
@@ -124,9 +124,9 @@ class IkResult:
     iterations: int
     """Gauss-Newton steps taken this tick."""
     tool_position: np.ndarray
-    """Tool position (m, (3,)) at ``q`` in the torso frame."""
+    """Tool position (m, (3,)) at ``q`` in the base frame."""
     tool_rotation: np.ndarray
-    """Tool rotation matrix (3, 3) at ``q`` in the torso frame."""
+    """Tool rotation matrix (3, 3) at ``q`` in the base frame."""
 
 
 class IkSolver:
@@ -144,19 +144,21 @@ class IkSolver:
         if not isinstance(self.config, IkConfig):
             raise SolverError(f"config must be an IkConfig; got {type(self.config).__name__}")
         cfg = self.config
-        posture = model.start_q if cfg.posture_q is None else finite_array("posture_q", cfg.posture_q, (7,))
+        n = model.nq
+        posture = model.start_q if cfg.posture_q is None else finite_array("posture_q", cfg.posture_q, (n,))
         if np.any(posture < model.lower) or np.any(posture > model.upper):
             raise SolverError(f"posture_q must lie within the joint limits; got {list(posture)}")
         self.posture_q = np.array(posture, dtype=np.float64)
         self._pm = model.pin_model
         self._data = self._pm.createData()
         self._fid = model.tool_frame_id
-        self._jid_rep = model.joint_ids[3]
-        self._jid_rwp = model.joint_ids[5]
+        collision = model.self_collision
+        self._jid_rep = model.joint_ids[collision.forearm_joints[0]]  # the forearm capsule's first end (the Hubo's REP)
+        self._jid_rwp = model.joint_ids[collision.forearm_joints[1]]  # its second end, the hand's first (the Hubo's RWP)
         self._lower = np.array(model.lower)
         self._upper = np.array(model.upper)
         self._vel = np.array(model.velocity_limit)
-        self._obstacles = obstacle_array(OBSTACLES)
+        self._obstacles = obstacle_array(collision.obstacles)
         p = np.zeros(K.N_PARAMS)
         p[K.P_W_POS] = 1.0
         p[K.P_W_ROT] = cfg.rotation_weight_m_per_rad
@@ -169,8 +171,10 @@ class IkSolver:
         p[K.P_MARGIN] = cfg.collision_margin_m
         p[K.P_ACTIVATION] = max(cfg.collision_activation_m, cfg.collision_margin_m)
         p[K.P_MAX_TASK_STEP] = cfg.max_task_step
-        p[K.P_FOREARM_R] = FOREARM_RADIUS_M
-        p[K.P_HAND_R] = HAND_RADIUS_M
+        p[K.P_FOREARM_R] = collision.forearm_radius_m
+        p[K.P_HAND_R] = collision.hand_radius_m
+        p[K.P_FOREARM_LAST] = collision.forearm_joints[0]
+        p[K.P_HAND_LAST] = collision.hand_joints[0]
         p[K.P_QP_ITER] = cfg.qp_max_iterations
         p[K.P_CONV_POS] = cfg.converged_position_m
         p[K.P_CONV_ROT] = cfg.converged_rotation_rad
@@ -182,14 +186,14 @@ class IkSolver:
         self._max_iter = cfg.max_iterations
         self._reach_pos = cfg.reach_position_m
         self._reach_rot = cfg.reach_rotation_rad
-        self._W = np.zeros((K.W_ROWS, 7))
+        self._W = np.zeros((K.W_ROWS, n))
         self._info = np.zeros(K.N_INFO)
-        self._active = np.zeros(14 + 2 * 2 * len(OBSTACLES), dtype=np.bool_)
-        self._out_x = np.zeros(7)
-        self._zero7 = np.zeros(7)
+        self._active = np.zeros(2 * n + 2 * 2 * len(collision.obstacles), dtype=np.bool_)
+        self._out_x = np.zeros(n)
+        self._q_shape = (n,)
         self._eval_q = None
         self._last_q = None
-        self._last_x = np.zeros(7)
+        self._last_x = np.zeros(n)
         self._last_dt = 1.0
         self._bind_views()
         # warm up the compiled kernels (first call compiles or loads the cache)
@@ -201,19 +205,19 @@ class IkSolver:
     def reset(self) -> None:
         """Forget the last commanded step (e.g. when control restarts from a measured state)."""
         self._last_q = None
-        self._last_x = np.zeros(7)
+        self._last_x = np.zeros(self.model.nq)
 
     # -- one tick -----------------------------------------------------------------------------
     def solve(self, target_position, target_rotation_matrix, q_previous, dt) -> IkResult:
         """One tick: joints (rad) that bring the tool toward the goal pose (torso frame, m).
 
-        ``q_previous`` (rad, (7,)) is the last command; ``dt`` (s, in (0, 1]) the control period,
+        ``q_previous`` (rad, (nq,)) is the last command; ``dt`` (s, in (0, 1]) the control period,
         so each joint moves at most ``velocity_limit * dt`` this tick. Raises SolverError (a
         ValueError) on NaN/inf, wrong shapes, a non-rotation target or q_previous beyond limits.
         """
         target_p = _array("target_position", target_position, (3,))
         target_R = _array("target_rotation_matrix", target_rotation_matrix, (3, 3))
-        q_in = _array("q_previous", q_previous, (7,))
+        q_in = _array("q_previous", q_previous, self._q_shape)
         if type(dt) is not float or not (0.0 < dt <= 1.0):
             dt = number_in("dt", dt, 0.0, 1.0, low_open=True)
         code = K.check_inputs(target_p, target_R, q_in, self._lower, self._upper, Q_PREVIOUS_TOLERANCE_RAD, ROTATION_TOLERANCE)
@@ -289,7 +293,7 @@ class IkSolver:
     def _bind_views(self) -> None:
         """Views into the solver's pinocchio Data (updated in place by every evaluation)."""
         data = self._data
-        self._J_world = data.J  # (6, 7) WORLD-frame joint Jacobians, filled by computeJointJacobians
+        self._J_world = data.J  # (6, nq) WORLD-frame joint Jacobians, filled by computeJointJacobians
         tool = data.oMf[self._fid]  # updated by getFrameJacobian
         self._p_tool = tool.translation
         self._R_tool = tool.rotation
@@ -298,7 +302,7 @@ class IkSolver:
 
     def _clipped_joints(self, active: np.ndarray) -> tuple[str, ...]:
         names = self.model.joint_names
-        return tuple(names[s] for s in range(7) if active[2 * s] or active[2 * s + 1])
+        return tuple(names[s] for s in range(len(names)) if active[2 * s] or active[2 * s + 1])
 
     def _back_off(self, clearance_start: float, target_p, target_R) -> None:
         """Halve the step until the arm is no deeper in the body than at q_previous (rare safety net)."""
@@ -330,7 +334,7 @@ class IkSolver:
                 f"got max|R^T R - I| = {defect:.3g}, det = {det:.6g}"
             )
         if code == 4:
-            finite_array("q_previous", q_in, (7,))
+            finite_array("q_previous", q_in, self._q_shape)
         j = code - 100
         raise SolverError(
             f"q_previous[{j}] ({self.model.joint_names[j]}) = {q_in[j]!r} rad is outside the joint limits "

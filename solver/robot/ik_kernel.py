@@ -50,7 +50,9 @@ P_CLEAR_GAIN = 18
 P_POSTURE_GAIN = 19
 P_NULL_SPEED = 20
 P_DT = 21  # set every tick
-N_PARAMS = 22
+P_FOREARM_LAST = 22  # chain index of the joint whose link carries the forearm capsule
+P_HAND_LAST = 23  # chain index of the joint whose link carries the hand capsule
+N_PARAMS = 24
 
 # layout of the ``info`` array
 I_POS_ERR = 0
@@ -62,8 +64,8 @@ I_BOUND_ACTIVE = 5
 I_COLLISION_ACTIVE = 6
 N_INFO = 7
 
-FOREARM_LAST_JOINT = 3  # REP: the forearm capsule is fixed in the REP link
-HAND_LAST_JOINT = 5  # RWP: the hand capsule lies on RWR's axis
+FOREARM_LAST_JOINT = 3  # the Hubo's REP: its forearm capsule is fixed in the REP link (P_FOREARM_LAST per arm)
+HAND_LAST_JOINT = 5  # the Hubo's RWP: its hand capsule lies on RWR's axis (P_HAND_LAST per arm)
 
 
 @njit(cache=True)
@@ -97,7 +99,7 @@ def _add_clearance_rows(a, b, radius, last_joint, obstacles, J_world, x_k, param
                 nvec[1] = 0.0
                 nvec[2] = 0.0
         gx = 0.0
-        for s in range(7):
+        for s in range(J_world.shape[1]):
             g = 0.0
             if s <= last_joint:
                 wx = J_world[3, s]
@@ -116,7 +118,7 @@ def _add_clearance_rows(a, b, radius, last_joint, obstacles, J_world, x_k, param
     return m
 
 
-# rows of the per-tick workspace ``W`` (9, 7), filled by ``prepare_tick``
+# rows of the per-tick workspace ``W`` (9, nq), filled by ``prepare_tick``
 W_Q_PREV = 0  # q_previous clipped into the limits (rad)
 W_LO = 1  # lower bound of the step x (rad)
 W_HI = 2  # upper bound of the step x (rad)
@@ -147,10 +149,10 @@ def check_inputs(target_p, target_R, q_prev, lower, upper, tol, rot_tol):
     defect, det = rotation_defect(target_R)
     if defect > rot_tol or det <= 0.0:
         return 3
-    for j in range(7):
+    for j in range(q_prev.shape[0]):
         if not np.isfinite(q_prev[j]):
             return 4
-    for j in range(7):
+    for j in range(q_prev.shape[0]):
         if q_prev[j] < lower[j] - tol or q_prev[j] > upper[j] + tol:
             return 100 + j
     return 0
@@ -160,7 +162,7 @@ def check_inputs(target_p, target_R, q_prev, lower, upper, tol, rot_tol):
 def prepare_tick(q_in, lower, upper, vel, dt, last_x, last_scale, posture, W):
     """Fill the workspace: clipped q_prev, step bounds (position limits and velocity*dt), the last
     tick's step scaled by ``last_scale`` (0 to forget it), the posture offset; x_k = 0."""
-    for j in range(7):
+    for j in range(q_in.shape[0]):
         qp = min(max(q_in[j], lower[j]), upper[j])
         W[W_Q_PREV, j] = qp
         lo_abs = max(lower[j], qp - vel[j] * dt)
@@ -206,7 +208,7 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
     posture_offset = W[W_POSTURE]
     lo = W[W_LO]
     hi = W[W_HI]
-    n = 7
+    n = J_tool.shape[1]
     w_pos = params[P_W_POS]
     w_rot = params[P_W_ROT]
     # --- tool pose error (world frame) ---
@@ -244,8 +246,8 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
         A[m, s] = -1.0
         bvec[m] = -hi[s]
         m += 1
-    m = _add_clearance_rows(p_rep, p_rwp, params[P_FOREARM_R], FOREARM_LAST_JOINT, obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
-    m = _add_clearance_rows(p_rwp, p_tool, params[P_HAND_R], HAND_LAST_JOINT, obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
+    m = _add_clearance_rows(p_rep, p_rwp, params[P_FOREARM_R], int(params[P_FOREARM_LAST]), obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
+    m = _add_clearance_rows(p_rwp, p_tool, params[P_HAND_R], int(params[P_HAND_LAST]), obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
     if do_step == 0 or (do_step == 1 and info[I_POS_ERR] <= params[P_CONV_POS] and rot_err <= params[P_CONV_ROT]):
         return -1.0
     info[I_BOUND_ACTIVE] = 0.0

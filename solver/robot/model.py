@@ -1,9 +1,10 @@
-"""The DRC-Hubo+ right arm as a pinocchio model: limits, forward kinematics and the tool Jacobian.
+"""An arm as a pinocchio model: limits, forward kinematics and the tool Jacobian.
 
-The URDF (``drc_hubo_right_arm.urdf`` beside this file) has the seven arm joints and nine finger
-joints; the arm model here is the URDF reduced to the seven arm joints (fingers locked straight),
-so ``q`` is always the 7-vector ``[RSP, RSR, RSY, REP, RWY, RWP, RWR]`` in radians. The base is the
-torso, which is also the task frame: x forward, y to the robot's left, z up (m).
+The arm is a robot description (:mod:`solver.robot.description`; the DRC-Hubo+ right arm by
+default): its URDF reduced to the description's chain joints (every other joint, e.g. the fingers,
+locked at 0), so ``q`` is always the ``nq``-vector of those joints in chain order (rad). Positions
+are in the description's base frame, which is also the task frame: x forward, y to the robot's
+left, z up (m). The Hubo's base is its torso and its ``q`` is ``[RSP, RSR, RSY, REP, RWY, RWP, RWR]``.
 """
 
 from __future__ import annotations
@@ -15,81 +16,107 @@ import numpy as np
 import pinocchio as pin
 
 from solver.errors import SolverError
+from solver.robot.description import DEFAULT_ROBOT, RobotDescription, load_description, resolve_robot, selected_robot
+from solver.robot.self_collision import SelfCollision
 from solver.validation import finite_array
 
 URDF_PATH = Path(__file__).with_name("drc_hubo_right_arm.urdf")
-"""The project's URDF of the arm, torso, head and gripper."""
+"""The project's URDF of the DRC-Hubo+ arm, torso, head and gripper (the default arm)."""
 
 ARM_JOINTS = ("RSP", "RSR", "RSY", "REP", "RWY", "RWP", "RWR")
-"""The arm joints in chain order (shoulder pitch, roll, yaw, elbow pitch, wrist yaw, pitch, roll)."""
+"""The Hubo's arm joints in chain order (shoulder pitch, roll, yaw, elbow pitch, wrist yaw, pitch, roll)."""
 
 TOOL_FRAME = "tool"
-"""Frame fixed 0.11 m below the RWR origin along RWR's -z axis, between the fingers."""
+"""The Hubo's tool frame: fixed 0.11 m below the RWR origin along RWR's -z axis, between the fingers."""
 
 START_Q = (0.0, 0.0, 0.0, -1.57, 0.0, 0.0, 0.0)
-"""Start configuration (rad): upper arm down, elbow bent ~90 deg, the hand pointing forward.
+"""The Hubo's start configuration (rad): upper arm down, elbow bent ~90 deg, the hand pointing forward.
 
 The tool is then near (0.482, -0.230, -0.124) m in the torso frame, with its -z axis forward.
 """
 
 
 class ArmModel:
-    """Kinematics of the 7-DOF right arm (build it through :func:`load_arm_model`).
+    """Kinematics of one arm's chain (build it through :func:`load_arm_model`).
 
-    The FK/Jacobian methods share one pinocchio ``Data``: they are not thread-safe; an
-    :class:`~solver.robot.ik.IkSolver` keeps its own.
+    ``q`` is always the ``nq``-vector of the description's joints in chain order (rad); positions are
+    in the description's base frame (the task frame, m). The FK/Jacobian methods share one pinocchio
+    ``Data``: they are not thread-safe; an :class:`~solver.robot.ik.IkSolver` keeps its own.
     """
 
-    def __init__(self, urdf_path: Path = URDF_PATH) -> None:
+    def __init__(self, description: RobotDescription | str | Path | None = None) -> None:
+        if isinstance(description, Path) and description.suffix == ".urdf":
+            description = None  # the old ArmModel(URDF_PATH) call: the Hubo's description names that URDF
+        desc = description if isinstance(description, RobotDescription) else load_description(description or DEFAULT_ROBOT)
+        self.description: RobotDescription = desc
+        """The robot description this model was built from."""
+        self.name: str = desc.name
+        urdf_path = desc.urdf_path()
+        joints = tuple(desc.joints)
         full = pin.buildModelFromUrdf(str(urdf_path))
-        missing = [n for n in ARM_JOINTS if not full.existJointName(n)]
+        missing = [n for n in joints if not full.existJointName(n)]
         if missing:
-            raise SolverError(f"URDF {urdf_path} lacks arm joints {missing}; expected {list(ARM_JOINTS)}")
-        locked = [full.getJointId(n) for n in full.names[1:] if n not in ARM_JOINTS]
-        self.finger_joint_names: tuple[str, ...] = tuple(n for n in full.names[1:] if n not in ARM_JOINTS)
-        """Finger joints of the URDF (locked at 0 in this model; a viewer may still animate them)."""
-        self.pin_model = pin.buildReducedModel(full, locked, pin.neutral(full))
-        """The reduced pinocchio model (nq = nv = 7)."""
-        if tuple(self.pin_model.names[1:]) != ARM_JOINTS:
-            raise SolverError(f"arm joints out of chain order: {list(self.pin_model.names[1:])}")
-        if not self.pin_model.existFrame(TOOL_FRAME):
-            raise SolverError(f"URDF {urdf_path} has no frame {TOOL_FRAME!r}")
-        self.urdf_path: Path = Path(urdf_path)
-        self.tool_frame: str = TOOL_FRAME
-        self.tool_frame_id: int = self.pin_model.getFrameId(TOOL_FRAME)
-        self.joint_names: tuple[str, ...] = ARM_JOINTS
+            raise SolverError(f"robot {desc.name!r}: URDF {urdf_path} lacks the chain joints {missing}; it has {list(full.names[1:])}")
+        locked = [full.getJointId(n) for n in full.names[1:] if n not in joints]
+        self.finger_joint_names: tuple[str, ...] = tuple(n for n in full.names[1:] if n not in joints)
+        """The URDF's other joints (fingers; locked at 0 in this model; a viewer may still animate them)."""
+        reduced = pin.buildReducedModel(full, locked, pin.neutral(full))
+        if tuple(reduced.names[1:]) != joints:
+            raise SolverError(f"robot {desc.name!r}: joints out of chain order: the URDF has {list(reduced.names[1:])}, "
+                              f"the description lists {list(joints)}")
+        for frame in (desc.base_frame, desc.tool_frame):
+            if not reduced.existFrame(frame):
+                raise SolverError(f"robot {desc.name!r}: URDF {urdf_path} has no frame {frame!r}")
+        self.pin_model = _rebase(reduced, desc.base_frame, desc.name)
+        """The reduced pinocchio model (nq = nv = len(joints)), its world frame moved to the base frame."""
+        self.urdf_path: Path = urdf_path
+        self.base_frame: str = desc.base_frame
+        self.tool_frame: str = desc.tool_frame
+        self.tool_frame_id: int = self.pin_model.getFrameId(desc.tool_frame)
+        self.joint_names: tuple[str, ...] = joints
+        n = len(joints)
         self.lower = _frozen(self.pin_model.lowerPositionLimit)
-        """Lower joint position limits (rad), shape (7,)."""
+        """Lower joint position limits (rad), shape (nq,)."""
         self.upper = _frozen(self.pin_model.upperPositionLimit)
-        """Upper joint position limits (rad), shape (7,)."""
-        self.velocity_limit = _frozen(self.pin_model.velocityLimit)
-        """Joint speed limits (rad/s), shape (7,): the URDF's safe study rate, not the hardware maximum."""
-        self.neutral_q = _frozen(np.zeros(7))
-        """All joints at 0 (rad): the arm hangs straight down, a singular configuration."""
-        self.start_q = _frozen(np.array(START_Q))
-        """Named start configuration (rad), see :data:`START_Q`."""
-        self.joint_ids = tuple(self.pin_model.getJointId(n) for n in ARM_JOINTS)
-        """Pinocchio joint ids of the arm joints (1..7)."""
+        """Upper joint position limits (rad), shape (nq,)."""
+        self.urdf_velocity_limit = _frozen(self.pin_model.velocityLimit)
+        """The URDF's joint speed limits (rad/s), shape (nq,), before the description's replacement."""
+        vel = desc.velocity_limit_rad_s
+        self.velocity_limit = _frozen(self.urdf_velocity_limit if vel is None else np.broadcast_to(np.asarray(vel, dtype=float), (n,)))
+        """Joint speed limits (rad/s), shape (nq,): the study's safe rate (the description's, else the URDF's)."""
+        self.neutral_q = _frozen(np.zeros(n))
+        """All joints at 0 (rad)."""
+        self.start_q = _frozen(np.array(desc.start_q_rad))
+        """Named start configuration (rad): the tool's reference orientation (the Hubo's: :data:`START_Q`)."""
+        bad = np.flatnonzero((self.start_q < self.lower) | (self.start_q > self.upper))
+        if bad.size:
+            j = int(bad[0])
+            raise SolverError(f"robot {desc.name!r}: start_q_rad[{j}] ({joints[j]}) = {self.start_q[j]} rad is outside "
+                              f"the joint limits [{self.lower[j]}, {self.upper[j]}]")
+        self.joint_ids = tuple(self.pin_model.getJointId(j) for j in joints)
+        """Pinocchio joint ids of the chain joints (1..nq)."""
         self._data = self.pin_model.createData()
+        self.self_collision = SelfCollision.from_description(self, desc)
+        """The forearm and hand capsules and the fixed obstacles (see :mod:`solver.robot.self_collision`)."""
 
     @property
     def nq(self) -> int:
-        """Number of arm joints (7)."""
+        """Number of chain joints (6 or 7)."""
         return len(self.joint_names)
 
     def check_q(self, q, name: str = "q") -> np.ndarray:
-        """``q`` as a finite float64 (7,) array, or a SolverError naming the problem."""
-        return finite_array(name, q, (7,))
+        """``q`` as a finite float64 (nq,) array, or a SolverError naming the problem."""
+        return finite_array(name, q, (self.nq,))
 
     def fk(self, q) -> tuple[np.ndarray, np.ndarray]:
-        """Tool pose in the torso frame at ``q`` (rad): (position (3,) m, rotation matrix (3, 3))."""
+        """Tool pose in the base frame at ``q`` (rad): (position (3,) m, rotation matrix (3, 3))."""
         qq = self.check_q(q)
         pin.framesForwardKinematics(self.pin_model, self._data, qq)
         placement = self._data.oMf[self.tool_frame_id]
         return placement.translation.copy(), placement.rotation.copy()
 
     def jacobian(self, q) -> np.ndarray:
-        """Tool Jacobian (6, 7) at ``q``: rows [linear (m/rad); angular (rad/rad)], world-aligned at the tool."""
+        """Tool Jacobian (6, nq) at ``q``: rows [linear (m/rad); angular (rad/rad)], world-aligned at the tool."""
         qq = self.check_q(q)
         pin.computeJointJacobians(self.pin_model, self._data, qq)
         return pin.getFrameJacobian(self.pin_model, self._data, self.tool_frame_id, pin.LOCAL_WORLD_ALIGNED).copy()
@@ -118,25 +145,58 @@ class ArmModel:
         return bool(np.all(qq >= self.lower - tol) and np.all(qq <= self.upper + tol))
 
     def describe(self) -> dict:
-        """JSON-able summary: URDF path, joints with limits, tool frame, start configuration."""
+        """JSON-able summary: robot, URDF path, joints with limits, frames, start configuration, capsules."""
+        desc = self.description
         return {
+            "robot": self.name,
+            "title": desc.title,
+            "description_file": str(desc.source) if desc.source else None,
             "urdf": str(self.urdf_path),
             "tool_frame": self.tool_frame,
-            "base_frame": "Body_Torso",
+            "base_frame": self.base_frame,
+            "nq": self.nq,
             "joints": [
-                {"name": n, "lower_rad": float(lo), "upper_rad": float(up), "velocity_rad_s": float(v)}
-                for n, lo, up, v in zip(self.joint_names, self.lower, self.upper, self.velocity_limit)
+                {"name": n, "lower_rad": float(lo), "upper_rad": float(up), "velocity_rad_s": float(v), "urdf_velocity_rad_s": float(uv)}
+                for n, lo, up, v, uv in zip(self.joint_names, self.lower, self.upper, self.velocity_limit, self.urdf_velocity_limit)
             ],
+            "velocity_limit_note": desc.velocity_limit_note,
+            "limits_source": desc.limits_source,
             "finger_joints": list(self.finger_joint_names),
             "start_q_rad": [float(x) for x in self.start_q],
             "start_tool_position_m": [float(x) for x in self.fk(self.start_q)[0]],
+            "mimicry_default": desc.mimicry.model_dump(),
         }
 
 
+def load_arm_model(robot: str | Path | None = None) -> ArmModel:
+    """The model of ``robot`` (a name or a description file; None: the selected robot), built once per process."""
+    return _cached_model(resolve_robot(robot if robot is not None else selected_robot()))
+
+
 @functools.cache
-def load_arm_model() -> ArmModel:
-    """The arm model of the project's URDF, built once per process."""
-    return ArmModel(URDF_PATH)
+def _cached_model(description_file: Path) -> ArmModel:
+    return ArmModel(load_description(description_file))
+
+
+def _rebase(model: pin.Model, base_frame: str, robot: str) -> pin.Model:
+    """``model`` with its world frame moved to ``base_frame`` (which must not move with any joint)."""
+    frame = model.frames[model.getFrameId(base_frame)]
+    if frame.parentJoint != 0:
+        raise SolverError(f"robot {robot!r}: base_frame {base_frame!r} moves with joint {model.names[frame.parentJoint]!r}; "
+                          "it must be fixed to the URDF's root")
+    inverse = frame.placement.inverse()
+    if inverse.isIdentity(1e-12):
+        return model
+    moved = pin.Model(model)
+    for j in range(1, moved.njoints):
+        if moved.parents[j] == 0:
+            moved.jointPlacements[j] = inverse * moved.jointPlacements[j]
+    for i in range(len(moved.frames)):
+        f = moved.frames[i]
+        if f.parentJoint == 0:
+            f.placement = inverse * f.placement
+            moved.frames[i] = f
+    return moved
 
 
 def _frozen(values) -> np.ndarray:

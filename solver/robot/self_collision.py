@@ -1,15 +1,17 @@
-"""Self-collision geometry: capsules of the forearm and hand against the torso, head and left arm.
+"""Self-collision geometry: capsules of the forearm and hand against the robot's own body.
 
 As Relaxed-IK does, the robot's body is a handful of capsules (a segment plus a radius; a sphere
-is a capsule of zero length). The obstacles are fixed in the torso frame; the two arm capsules
-ride on the arm:
+is a capsule of zero length). The obstacles are fixed in the base frame; the two arm capsules
+ride on the arm, as the robot description says (``self_collision`` in ``solver/robot/arms/*.yaml``):
 
-- forearm: REP origin -> RWP origin (both fixed in the REP link, so only RSP..REP move it);
-- hand: RWP origin -> tool point (on RWR's axis, so RSP..RWP move it; the radius covers the
-  palm and the fingers).
+- forearm: a joint's origin -> a later joint's origin (the Hubo: REP -> RWP, both fixed in the
+  REP link, so only RSP..REP move it);
+- hand: the forearm's end -> the tool point (the Hubo: RWP -> tool, on RWR's axis, so RSP..RWP
+  move it; the radius covers the palm and the fingers).
 
-The capsules enclose the URDF's primitive visuals of the same parts. ``clearance`` is the surface
-distance (m) between two capsules: negative when they overlap.
+Each capsule rides on the link of its first joint; the loader checks that its other end is fixed in
+that link too. The Hubo's capsules enclose the URDF's primitive visuals of the same parts.
+``clearance`` is the surface distance (m) between two capsules: negative when they overlap.
 """
 
 from __future__ import annotations
@@ -35,16 +37,81 @@ OBSTACLES: tuple[Capsule, ...] = (
     Capsule("head", (0.0, 0.0, 0.37), (0.0, 0.0, 0.37), 0.12),
     Capsule("left_arm", (0.02, 0.2295, 0.20), (0.001, 0.2295, -0.48), 0.06),
 )
-"""Fixed capsules of the robot's own body in the torso frame (enclosing the URDF visuals)."""
+"""The DRC-Hubo+'s fixed capsules in the torso frame (enclosing the URDF visuals; as in ``arms/hubo.yaml``)."""
 
 FOREARM_RADIUS_M = 0.045
-"""Radius (m) of the forearm capsule (REP origin -> RWP origin)."""
+"""Radius (m) of the Hubo's forearm capsule (REP origin -> RWP origin)."""
 
 HAND_RADIUS_M = 0.05
-"""Radius (m) of the hand capsule (RWP origin -> tool point), covering palm and fingers."""
+"""Radius (m) of the Hubo's hand capsule (RWP origin -> tool point), covering palm and fingers."""
 
 ARM_CAPSULE_NAMES = ("forearm", "hand")
 """The moving capsules, in the order of the rows of :func:`arm_segments`."""
+
+
+RIGID_TOLERANCE_M = 1e-6
+"""An arm capsule's far end may move this much (m) in its link's frame over random configurations."""
+
+
+@dataclass(frozen=True)
+class SelfCollision:
+    """One arm's self-collision model: the fixed obstacles and the two arm capsules.
+
+    ``forearm_joints`` / ``hand_joints`` are chain indices (from, to) of the capsule ends; ``to`` =
+    nq means the tool. A capsule rides on the link of its ``from`` joint: joints after it do not move it.
+    """
+
+    obstacles: tuple[Capsule, ...]
+    forearm_joints: tuple[int, int]
+    hand_joints: tuple[int, int]
+    forearm_radius_m: float
+    hand_radius_m: float
+
+    @classmethod
+    def from_description(cls, model, desc) -> "SelfCollision":
+        """Built from ``desc.self_collision`` for ``model`` (an ArmModel); checks each capsule is rigid in its link."""
+        sc = desc.self_collision
+        names = list(desc.joints)
+        index = {**{n: i for i, n in enumerate(names)}, "tool": len(names)}
+        out = cls(
+            obstacles=tuple(Capsule(o.name, tuple(o.a_m), tuple(o.b_m), o.radius_m) for o in sc.obstacles),
+            forearm_joints=(index[sc.forearm.from_joint], index[sc.forearm.to]),
+            hand_joints=(index[sc.hand.from_joint], index[sc.hand.to]),
+            forearm_radius_m=sc.forearm.radius_m,
+            hand_radius_m=sc.hand.radius_m,
+        )
+        out._check_rigid(model, desc.name)
+        return out
+
+    def _check_rigid(self, model, robot: str) -> None:
+        import pinocchio as pin
+
+        data = model.pin_model.createData()
+        rng = np.random.default_rng(0)
+        for cap, (i_from, i_to) in zip(ARM_CAPSULE_NAMES, (self.forearm_joints, self.hand_joints)):
+            seen = None
+            for _ in range(8):
+                q = rng.uniform(model.lower, model.upper)
+                pin.framesForwardKinematics(model.pin_model, data, q)
+                link = data.oMi[model.joint_ids[i_from]]
+                end = data.oMf[model.tool_frame_id].translation if i_to == model.nq else data.oMi[model.joint_ids[i_to]].translation
+                local = link.actInv(end)
+                if seen is not None and np.max(np.abs(local - seen)) > RIGID_TOLERANCE_M:
+                    far = "tool" if i_to == model.nq else model.joint_names[i_to]
+                    raise ValueError(
+                        f"robot {robot!r}: self_collision.{cap}: {far!r} moves relative to the link of "
+                        f"{model.joint_names[i_from]!r}, so the capsule is not rigid; choose ends fixed in one link"
+                    )
+                seen = local
+
+    def segments(self, joint_positions: dict[str, np.ndarray], model) -> list[tuple[np.ndarray, np.ndarray, float]]:
+        """The arm capsules (a, b, radius) from ``model.joint_positions(q)``."""
+        names = [*model.joint_names, model.tool_frame]
+        (fa, fb), (ha, hb) = self.forearm_joints, self.hand_joints
+        return [
+            (joint_positions[names[fa]], joint_positions[names[fb]], self.forearm_radius_m),
+            (joint_positions[names[ha]], joint_positions[names[hb]], self.hand_radius_m),
+        ]
 
 
 def obstacle_array(obstacles: tuple[Capsule, ...] = OBSTACLES) -> np.ndarray:
@@ -52,19 +119,24 @@ def obstacle_array(obstacles: tuple[Capsule, ...] = OBSTACLES) -> np.ndarray:
     return np.array([[*c.a, *c.b, c.radius] for c in obstacles], dtype=np.float64)
 
 
-def arm_segments(joint_positions: dict[str, np.ndarray]) -> list[tuple[np.ndarray, np.ndarray, float]]:
-    """The arm capsules (a, b, radius) from the joint positions of ``ArmModel.joint_positions``."""
+def arm_segments(joint_positions: dict[str, np.ndarray], model=None) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """The arm capsules (a, b, radius) from the joint positions of ``ArmModel.joint_positions`` (default: the Hubo's)."""
+    if model is not None:
+        return model.self_collision.segments(joint_positions, model)
     return [
         (joint_positions["REP"], joint_positions["RWP"], FOREARM_RADIUS_M),
         (joint_positions["RWP"], joint_positions["tool"], HAND_RADIUS_M),
     ]
 
 
-def clearances(model, q, obstacles: tuple[Capsule, ...] = OBSTACLES) -> dict[tuple[str, str], float]:
-    """Surface distance (m) of every (arm capsule, obstacle) pair at ``q``; negative = overlap."""
+def clearances(model, q, obstacles: tuple[Capsule, ...] | None = None) -> dict[tuple[str, str], float]:
+    """Surface distance (m) of every (arm capsule, obstacle) pair at ``q``; negative = overlap.
+
+    ``obstacles``: default the model's own (its description's)."""
+    obstacles = model.self_collision.obstacles if obstacles is None else obstacles
     pos = model.joint_positions(q)
     out = {}
-    for arm_name, (a, b, r) in zip(ARM_CAPSULE_NAMES, arm_segments(pos)):
+    for arm_name, (a, b, r) in zip(ARM_CAPSULE_NAMES, model.self_collision.segments(pos, model)):
         for obs in obstacles:
             pa = np.empty(3)
             pb = np.empty(3)
@@ -73,7 +145,7 @@ def clearances(model, q, obstacles: tuple[Capsule, ...] = OBSTACLES) -> dict[tup
     return out
 
 
-def min_clearance(model, q, obstacles: tuple[Capsule, ...] = OBSTACLES) -> float:
+def min_clearance(model, q, obstacles: tuple[Capsule, ...] | None = None) -> float:
     """Smallest surface distance (m) between the arm capsules and the body at ``q``."""
     return min(clearances(model, q, obstacles).values())
 
