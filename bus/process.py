@@ -28,6 +28,8 @@ def add_bus_arguments(parser) -> None:
     group.add_argument("--connect", action="append", metavar="ENDPOINT", help="Zenoh endpoint to connect to, e.g. tcp/192.168.1.10:7447 (repeatable)")
     group.add_argument("--listen", action="append", metavar="ENDPOINT", help="Zenoh endpoint to listen on, e.g. tcp/192.168.1.20:7447 (repeatable)")
     group.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    if "--robot" not in parser._option_string_actions:  # the arm (sdc.robot_argument applies it)
+        group.add_argument("--robot", metavar="NAME|FILE", help="arm: hubo, panda, ur5 or a robot description .yaml (default: the rig file's robot:)")
 
 
 def rig_from_args(args, **sections: dict) -> RigConfig:

@@ -179,6 +179,8 @@ class RigConfig(_Section):
     solver: SolverSettings = SolverSettings()
     realtime: RealtimeSettings = RealtimeSettings()
     liveliness: LivelinessSettings = LivelinessSettings()
+    robot: str = pydantic.Field(default="hubo", min_length=1)
+    """The arm: a shipped robot description (``hubo``, ``panda``, ``ur5``: solver/robot/arms/) or a path to one (relative to the rig file)."""
     source: Path | None = pydantic.Field(default=None, exclude=True)
     """The file it was loaded from (None for built-in defaults); relative paths resolve against it."""
 

@@ -50,3 +50,5 @@ realtime:
 
 liveliness:
   lease_s: 1.0                    # a hung process is dropped after at most this (s); a killed one in ms
+
+robot: hubo                       # the arm: hubo | panda | ur5 (solver/robot/arms/) or a robot description .yaml

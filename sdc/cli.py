@@ -35,6 +35,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        if hasattr(args, "robot"):  # the command loads an arm model: select it for the whole process
+            from sdc.robot_argument import apply_robot
+
+            apply_robot(args)
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         return 130

@@ -25,6 +25,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--json", action="store_true", help="print one JSON object, one key per section")
     parser.add_argument("--only", action="append", metavar="KEY", help="run only these sections (repeatable)")
     parser.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run, not a measurement)")
+    from sdc.robot_argument import add_robot_argument
+
+    add_robot_argument(parser)  # the ik section tracks on this arm
     parser.set_defaults(func=_run)
     return parser
 
