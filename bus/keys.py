@@ -3,13 +3,13 @@
 =====================  ===========================  =====================================
 key (under sdc/<rig>/)  payload                     delivery (see :data:`DELIVERY`)
 =====================  ===========================  =====================================
-mocap/hand             :class:`bus.wire.HandSample`  lossless stream (BLOCK, express)
+mocap/hand             :class:`bus.wire.HandSample`  latest-wins (DROP, express, real-time priority)
 mocap/gizmo            :class:`bus.wire.HandSample`  reliable (the console's dragged pose)
-robot/command          :class:`bus.wire.JointCommand` lossless stream (BLOCK, express)
-robot/state            :class:`bus.wire.JointState`  latest-wins (DROP)
+robot/command          :class:`bus.wire.JointCommand` latest-wins (DROP, express, real-time priority)
+robot/state            :class:`bus.wire.JointState`  latest-wins (DROP, express, interactive-high)
 solver/state           :class:`bus.wire.SolverState` latest-wins (DROP)
-trial/control          :class:`bus.wire.TrialControl` (JSON) reliable (BLOCK)
-events                 :class:`bus.wire.Event` (JSON)  reliable (BLOCK)
+trial/control          :class:`bus.wire.TrialControl` (JSON) reliable (BLOCK, data-high)
+events                 :class:`bus.wire.Event` (JSON)  reliable (BLOCK, data-high)
 alive/<role>/<name>    liveliness token (no payload)
 =====================  ===========================  =====================================
 
@@ -48,24 +48,42 @@ class Delivery:
 
     reliable: bool
     express: bool = False
+    priority: str = "data"
+    """Zenoh priority (one transmission queue per priority and link): ``real_time``,
+    ``interactive_high``, ``interactive_low``, ``data_high``, ``data``, ``data_low``, ``background``."""
 
+
+PRIORITIES = ("real_time", "interactive_high", "interactive_low", "data_high", "data", "data_low", "background")
+"""Zenoh's priorities, highest first (:attr:`Delivery.priority`)."""
 
 DELIVERY: dict[str, Delivery] = {
-    "mocap/hand": Delivery(reliable=True, express=True),
+    "mocap/hand": Delivery(reliable=False, express=True, priority="real_time"),
     "mocap/gizmo": Delivery(reliable=True),
-    "robot/command": Delivery(reliable=True, express=True),
-    "robot/state": Delivery(reliable=False, express=True),
+    "robot/command": Delivery(reliable=False, express=True, priority="real_time"),
+    "robot/state": Delivery(reliable=False, express=True, priority="interactive_high"),
     "solver/state": Delivery(reliable=False),
-    "trial/control": Delivery(reliable=True),
-    "events": Delivery(reliable=True),
+    "trial/control": Delivery(reliable=True, priority="data_high"),
+    "events": Delivery(reliable=True, priority="data_high"),
 }
 """Delivery per stream (key suffix under ``sdc/<rig>/``).
 
-The hand -> command pipeline is lossless (BLOCK): the issue measured Zenoh's DROP losing samples under
-load and BLOCK losing none, and a consumer still uses only the newest sample by sequence number, so it
-stays "latest wins" at the consumer. Robot and solver state are telemetry at 30-100 Hz: DROP, so a slow
-viewer can never stall the bridge's safety loop or the solver. Control and events are reliable.
+The control path (hand -> command, and the arm's state) is DROP, never BLOCK: a BLOCK put waits for
+room in the link's queue, so one dead or stalled subscriber's link (a robot link down, a SIGSTOPped
+console whose recorder subscribes to everything) stalled the solver's tick for Zenoh's
+``wait_before_close`` (5 s by default) and then delivered seconds-old commands (issue 11). A DROP put
+waits at most :data:`bus.zenoh_transport.WAIT_BEFORE_DROP_US` and drops; every consumer of these
+streams uses only the newest sample, so a dropped one is superseded by the next. Each link keeps
+:data:`bus.zenoh_transport.QUEUE_BATCHES` batches per priority (Zenoh's default, 2, with ``express``'s
+one message per batch, made a burst drop samples under load). The control streams take the
+``real_time`` queue, so the state, display and event traffic queued on the same link never delays
+them. Control and events stay reliable (BLOCK, rare and small): the solver and the Hubo bridge
+publish their events from a sender thread (:class:`bus.zenoh_transport.ZenohTransport.publish`),
+so even those never block a control loop. Measured (``scripts/measure_put_stall.py``, README
+"Faults"): see :data:`MEASURED`.
 """
+
+MEASURED = {}
+"""Filled in from the measurement (see the README's "Faults" section)."""
 
 
 def check_name(what: str, value: str) -> str:

@@ -128,7 +128,7 @@ class MemoryTransport(Transport):
             raise TransportError(f"payload on {key!r} must be bytes; got {type(payload).__name__}")
         self.hub._deliver(key, bytes(payload))
 
-    def declare_publisher(self, key: str, *, reliable: bool, express: bool = False) -> Publisher:
+    def declare_publisher(self, key: str, *, reliable: bool, express: bool = False, priority: str = "data") -> Publisher:
         self._check_open()
         return _MemoryPublisher(self, check_key(key), bool(reliable))
 

@@ -12,6 +12,7 @@ Contract:
   keep them short, never block in them; an exception in a callback is logged and swallowed.
 - ``declare_publisher(key, reliable=...)``: ``reliable=True`` never drops (the publisher may wait
   when the receiver is slow); ``False`` may drop under congestion (latest-wins telemetry).
+- ``publish(key, payload)`` (one-shot) never blocks the caller; its payloads arrive in call order.
 - ``declare_liveliness(key)`` returns a token: the key is alive until the token is closed, the
   transport is closed, or the process dies.
 - ``watch_liveliness(expr, on_change)`` calls ``on_change(key, True)`` for every token already alive
@@ -79,8 +80,9 @@ class Transport(abc.ABC):
         """One-shot publish of ``payload`` on ``key`` (reliable by default)."""
 
     @abc.abstractmethod
-    def declare_publisher(self, key: str, *, reliable: bool, express: bool = False) -> Publisher:
-        """A publisher on ``key``: ``reliable`` (never drops) or latest-wins; ``express`` skips batching."""
+    def declare_publisher(self, key: str, *, reliable: bool, express: bool = False, priority: str = "data") -> Publisher:
+        """A publisher on ``key``: ``reliable`` (never drops) or latest-wins; ``express`` skips batching;
+        ``priority`` one of :data:`bus.keys.PRIORITIES` (see :data:`bus.keys.DELIVERY`)."""
 
     @abc.abstractmethod
     def subscribe(self, key_expr: str, callback: Callback) -> Subscription:

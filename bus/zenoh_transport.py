@@ -5,8 +5,10 @@
 
 The connection scheme is documented on :class:`bus.rig_config.ZenohSettings` (default: peers on
 loopback meeting at one rendezvous port, gossip for the full mesh, multicast off). Delivery:
-``reliable=True`` -> ``CongestionControl.BLOCK`` (measured lossless), ``False`` -> ``DROP``
-(latest-wins telemetry). Liveliness uses Zenoh liveliness tokens; a subscriber with history reports
+``reliable=True`` -> ``CongestionControl.BLOCK``, ``False`` -> ``DROP`` (latest-wins), with the
+priority and ``express`` of :data:`bus.keys.DELIVERY` (why per key: there). A one-shot
+:meth:`ZenohTransport.publish` (events, trial control) is handed to one sender thread per transport
+(in order), so a BLOCK put that waits for a dead link never stalls the caller's loop. Liveliness uses Zenoh liveliness tokens; a subscriber with history reports
 the tokens already alive. The lease (``liveliness.lease_s``) bounds how long a hung process stays
 "alive"; a killed process's sockets close at once, so its tokens go away within milliseconds.
 """
@@ -14,17 +16,25 @@ the tokens already alive. The lease (``liveliness.lease_s``) bounds how long a h
 from __future__ import annotations
 
 import json
+import queue
 import threading
 
 import zenoh
 
 from bus.errors import TransportError
 from bus.keyexpr import check_key
+from bus.keys import PRIORITIES
 from bus.rig_config import LivelinessSettings, RigConfig, ZenohSettings
-from bus.transport import Callback, LivelinessCallback, LivelinessToken, Publisher, Subscription, Transport, safe_call
+from bus.transport import Callback, LivelinessCallback, LivelinessToken, Publisher, Subscription, Transport, log, safe_call
 
 KEEP_ALIVE_PER_LEASE = 4
 """Keep-alive messages sent per lease period."""
+QUEUE_BATCHES = {"real_time": 8, "interactive_high": 8}
+"""Batches per link in these priorities' transmission queues (Zenoh's default is 2): an ``express``
+message takes a batch of its own, so 2 made a burst of commands drop on a busy machine."""
+WAIT_BEFORE_CLOSE_FRACTION_OF_LEASE = 1.0
+"""A BLOCK put waits at most this share of the lease for room in a link's queue, then Zenoh closes
+that link (default 5 s: longer than the lease that declares the peer gone anyway)."""
 
 
 def loopback(port: int) -> str:
@@ -79,6 +89,8 @@ def build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mod
         "scouting/delay": 0,
         "transport/link/tx/lease": lease_ms,
         "transport/link/tx/keep_alive": KEEP_ALIVE_PER_LEASE,
+        "transport/link/tx/queue/congestion_control/block/wait_before_close": int(lease_ms * 1000 * WAIT_BEFORE_CLOSE_FRACTION_OF_LEASE),
+        **{f"transport/link/tx/queue/size/{priority}": n for priority, n in QUEUE_BATCHES.items()},
     }
     config = zenoh.Config()
     for key, value in values.items():
@@ -141,6 +153,46 @@ def _congestion(reliable: bool):
     return zenoh.CongestionControl.BLOCK if reliable else zenoh.CongestionControl.DROP
 
 
+def _priority(name: str):
+    if name not in PRIORITIES:
+        raise TransportError(f"unknown priority {name!r}; known: {', '.join(PRIORITIES)}")
+    return getattr(zenoh.Priority, name.upper())
+
+
+_CLOSE = object()
+
+
+class _Sender:
+    """One thread that makes the transport's one-shot puts, in order: a put that waits (BLOCK on a
+    full link) stalls only this thread, never the caller. ``close`` sends what is queued first."""
+
+    FLUSH_TIMEOUT_S = 2.0
+
+    def __init__(self, session) -> None:
+        self._session = session
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._run, name="zenoh-sender", daemon=True)
+        self._thread.start()
+
+    def put(self, key: str, payload: bytes, options: dict) -> None:
+        self._queue.put((key, payload, options))
+
+    def _run(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is _CLOSE:
+                return
+            key, payload, options = item
+            try:
+                self._session.put(key, payload, **options)
+            except Exception:  # noqa: BLE001 - the session may be closing; a lost event is logged
+                log.debug("bus: put on %s failed", key, exc_info=True)
+
+    def close(self) -> None:
+        self._queue.put(_CLOSE)
+        self._thread.join(self.FLUSH_TIMEOUT_S)
+
+
 class ZenohTransport(Transport):
     """A Zenoh session as a :class:`Transport`.
 
@@ -167,6 +219,7 @@ class ZenohTransport(Transport):
         except Exception as exc:
             listen, connect, _ = endpoints(self.settings, mode=self.mode)
             raise TransportError(f"cannot open a Zenoh {self.mode} (listen {listen}, connect {connect}): {exc}") from None
+        self._sender = _Sender(self.session)
 
     @classmethod
     def from_rig(cls, rig: RigConfig, *, mode: str | None = None) -> "ZenohTransport":
@@ -185,11 +238,13 @@ class ZenohTransport(Transport):
 
     def publish(self, key: str, payload: bytes, *, reliable: bool = True) -> None:
         self._check_open()
-        self.session.put(check_key(key), _payload(key, payload), congestion_control=_congestion(reliable))
+        self._sender.put(check_key(key), _payload(key, payload),
+                         {"congestion_control": _congestion(reliable), "priority": zenoh.Priority.DATA_HIGH})
 
-    def declare_publisher(self, key: str, *, reliable: bool, express: bool = False) -> Publisher:
+    def declare_publisher(self, key: str, *, reliable: bool, express: bool = False, priority: str = "data") -> Publisher:
         self._check_open()
-        zpub = self.session.declare_publisher(check_key(key), congestion_control=_congestion(reliable), express=bool(express))
+        zpub = self.session.declare_publisher(check_key(key), congestion_control=_congestion(reliable), express=bool(express),
+                                              priority=_priority(priority))
         return _ZPublisher(self, zpub, key, bool(reliable))
 
     def subscribe(self, key_expr: str, callback: Callback) -> Subscription:
@@ -219,6 +274,7 @@ class ZenohTransport(Transport):
                 return
             self._closed = True
             handles = list(self._handles)
+        self._sender.close()
         for handle in handles:
             handle.close()
         try:

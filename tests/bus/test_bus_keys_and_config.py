@@ -24,7 +24,10 @@ def test_rig_keys_layout():
     assert keys.alive("hubo", "arm") == "sdc/lab-1/alive/hubo/arm"
     assert keys.parse_alive("sdc/lab-1/alive/mocap/hand") == ("mocap", "hand")
     assert keys.delivery(keys.robot_state).reliable is False
-    assert keys.delivery("robot/command").reliable is True
+    assert keys.delivery("robot/command").reliable is False  # never BLOCK on the control path (issue 11)
+    assert keys.delivery("trial/control").reliable is True
+    for suffix in ("mocap/hand", "robot/command", "robot/state", "solver/state"):
+        assert DELIVERY[suffix].reliable is False, suffix
     assert set(DELIVERY) >= {"mocap/hand", "robot/command", "robot/state", "solver/state", "trial/control", "events"}
 
 
