@@ -18,10 +18,11 @@ from pathlib import Path
 from bus import RigKeys
 from bus.transport import Transport
 from server import Session
+from server.supervision import RigSupervision
 
 from console.config import ConsoleConfig
 from console.console import Console
-from console.rig_link import RigLink
+from console.rig_link import EXPECTED_NODES, RigLink
 
 log = logging.getLogger("console.app")
 
@@ -29,8 +30,9 @@ log = logging.getLogger("console.app")
 class ConsoleApp:
     """A session, a rig link and a console, closed together (newest first)."""
 
-    def __init__(self, session: Session, link: RigLink | None, console: Console) -> None:
+    def __init__(self, session: Session, link: RigLink | None, console: Console, supervision: RigSupervision | None = None) -> None:
         self.session = session
+        self.supervision = supervision
         self.link = link
         self.console = console
 
@@ -40,19 +42,24 @@ class ConsoleApp:
         rig = keys.rig if keys is not None else "default"
         session = Session.open_or_create(data_dir, study, transport=transport, source="server/console", seed=seed,
                                          practice=practice, rig=rig)
-        link = console = None
+        link = console = supervision = None
         try:
             session.start_ticker(0.02)
-            link = RigLink(transport, keys or RigKeys(rig)) if transport is not None else None
+            if transport is not None:
+                # One identity on the bus for this process: the solver moves the arm only for a live requester.
+                supervision = RigSupervision(session, transport, keys or RigKeys(rig), EXPECTED_NODES, name="console")
+                link = RigLink(transport, keys or RigKeys(rig), source=supervision.source)
             console = Console(session, link, config).start()
         except BaseException:
             if link is not None:
                 link.close()
+            if supervision is not None:
+                supervision.close()
             session.close()
             raise
         for info in session.recovered:
             log.warning("resumed: %s of %s was interrupted; it is offered again", info.label, info.participant)
-        return cls(session, link, console)
+        return cls(session, link, console, supervision)
 
     @property
     def url(self) -> str:
@@ -75,6 +82,8 @@ class ConsoleApp:
         finally:
             if self.link is not None:
                 self.link.close()
+            if self.supervision is not None:
+                self.supervision.close()
             self.session.close()
 
     def __enter__(self) -> "ConsoleApp":

@@ -35,6 +35,8 @@ class DemoDriver:
         self.print = print_fn
         self.events: queue.Queue[Event] = queue.Queue()
         self._sub = transport.subscribe(keys.events, self._on_event)
+        # The solver moves the arm only for a requester that is alive on the bus (issue 11).
+        self._token = transport.declare_liveliness(keys.alive("tool", "demo-driver"))
 
     def _on_event(self, key: str, payload: bytes) -> None:
         try:
@@ -43,7 +45,7 @@ class DemoDriver:
             pass
 
     def _send(self, **fields) -> None:
-        self.transport.publish(self.keys.trial_control, TrialControl(source="demo/driver", **fields).to_bytes())
+        self.transport.publish(self.keys.trial_control, TrialControl(source="tool/demo-driver", **fields).to_bytes())
 
     def _wait(self, kinds: set[str], timeout_s: float, stop) -> Event | None:
         deadline = time.monotonic() + timeout_s
@@ -98,3 +100,4 @@ class DemoDriver:
 
     def close(self) -> None:
         self._sub.close()
+        self._token.close()

@@ -59,6 +59,8 @@ RIG_SEGMENT_COMPLETE = "segment.complete"
 """Event kind the rig (solver node) publishes when its task machine completes a segment (detail: segment, name)."""
 RIG_EDGE_HIT = "edge.hit"
 """Event kind the rig (solver node) publishes for an edge hit (stirring)."""
+RIG_TRIAL_INTERRUPTED = "trial.interrupted"
+"""Event kind the solver publishes when a process the trial needs was lost (it stopped commanding)."""
 
 SERVER_EVENT_KINDS = ("trial.countdown", "trial.start", "trial.segment", "trial.edge_hit", "trial.stop",
                       "trial.timeout", "trial.abort", "trial.estop", "trial.note", "trial.interrupted")
@@ -115,6 +117,8 @@ class Session:
         self.keys = RigKeys(meta["rig"])
         self._recorder_factory = recorder_factory or self._default_recorder
         self._subscription = None
+        self.start_guard: Callable[[], str | None] | None = None
+        """Called by :meth:`start`: a reason (str) refuses the start (e.g. a rig process is not alive)."""
         self._recovered = self._recover_interrupted()
         if transport is not None:
             self._subscription = transport.subscribe(self.keys.events, self._on_rig_event)
@@ -353,6 +357,9 @@ class Session:
                 raise TrialStateError(f"cannot start {wanted or 'a trial'} for {p.id}: every trial is done")
             if (task is not None and task != slot.task) or (number is not None and number != slot.number):
                 raise TrialStateError(f"cannot start {wanted or f'{task}/{number}'} for {p.id}: {slot.label} comes first (it is not done yet)")
+            refused = self.start_guard() if self.start_guard is not None else None
+            if refused:
+                raise TrialStateError(f"cannot start {slot.label} for {p.id}: {refused}")
             return self._begin(p, slot)
 
     def _begin(self, p: Participant, slot: TrialSlot) -> TrialInfo:
@@ -456,6 +463,13 @@ class Session:
                 return None
             return self._end(TrialState.ESTOPPED, reason, self.clock.now(), verb="e-stop")
 
+    def interrupt(self, reason: str) -> TrialInfo | None:
+        """End the trial in progress as interrupted (a rig process it needs was lost); None when none runs."""
+        with self._lock:
+            if self._closed or self._active is None:
+                return None
+            return self._end(TrialState.INTERRUPTED, reason, self.clock.now(), verb="mark as interrupted")
+
     def reset_estop(self) -> None:
         """Publish ``reset`` on ``trial/control`` (releases the Hubo bridge's e-stop latch)."""
         with self._lock:
@@ -480,11 +494,13 @@ class Session:
                  a.finish_s, a.segments, a.edge_hits, a.info.id),
             )
         kind = {TrialState.COMPLETED: "trial.stop", TrialState.TIMED_OUT: "trial.timeout",
-                TrialState.ABORTED: "trial.abort", TrialState.ESTOPPED: "trial.estop"}[state]
+                TrialState.ABORTED: "trial.abort", TrialState.ESTOPPED: "trial.estop",
+                TrialState.INTERRUPTED: "trial.interrupted"}[state]
         action = {TrialState.COMPLETED: "stop", TrialState.TIMED_OUT: "stop", TrialState.ABORTED: "abort",
-                  TrialState.ESTOPPED: "estop"}[state]
+                  TrialState.ESTOPPED: "estop", TrialState.INTERRUPTED: "abort"}[state]
         self._control(action, a.info, a.condition)
-        self._event(kind, at, f"{a.info.label}: {state.value} ({reason})", level="warning" if state == TrialState.ESTOPPED else "info",
+        self._event(kind, at, f"{a.info.label}: {state.value} ({reason})",
+                    level="warning" if state in (TrialState.ESTOPPED, TrialState.INTERRUPTED) else "info",
                     state=state.value, reason=str(reason)[:200], elapsed_s=elapsed)
         info = self.trial(a.info.id)
         self._active = None
@@ -712,7 +728,7 @@ class Session:
             event = Event.from_bytes(payload)
         except Exception:  # noqa: BLE001 - the recorder counts malformed payloads
             return
-        if event.kind in (RIG_SEGMENT_COMPLETE, RIG_EDGE_HIT) and event.source != self.source:
+        if event.kind in (RIG_SEGMENT_COMPLETE, RIG_EDGE_HIT, RIG_TRIAL_INTERRUPTED) and event.source != self.source:
             self._rig_events.put((self.clock.now(), event))
 
     def _drain_rig_events(self) -> None:
@@ -722,6 +738,11 @@ class Session:
             except queue.Empty:
                 return
             a = self._active
+            if event.kind == RIG_TRIAL_INTERRUPTED:
+                if a is not None:
+                    self._end(TrialState.INTERRUPTED, f"{event.source or 'the rig'}: {event.detail.get('reason', event.message)}"[:1000], at,
+                              verb="mark as interrupted")
+                continue
             if a is None or a.state != TrialState.RUNNING or at > a.timer.limit_due:
                 log.info("rig event %s ignored: no trial running", event.kind)
                 continue

@@ -31,8 +31,10 @@ def rig_bus(study):
     events: list[Event] = []
     driver.subscribe(keys.robot_command, lambda k, p: commands.append(JointCommand.from_bytes(p)))
     driver.subscribe(keys.events, lambda k, p: events.append(Event.from_bytes(p)))
+    tokens = [driver.declare_liveliness(keys.alive(role, name)) for role, name in (("hubo", rig.hubo.name), ("mocap", rig.mocap.name), ("tool", "test"))]
     driver.publish(keys.robot_state, JointState(seq=1, t_ns=now_ns(), q=node.model.start_q, dq=np.zeros(7)).to_bytes())
-    driver.publish(keys.trial_control, TrialControl(action="start", task="stirring", trial=3, condition="sdc").to_bytes())
+    driver.publish(keys.trial_control, TrialControl(action="start", task="stirring", trial=3, condition="sdc", source="tool/test").to_bytes())
+    node.tokens = tokens
     yield node, driver, keys, commands, events
     node.close()
     driver.close()
@@ -87,3 +89,63 @@ def test_the_guard_ignores_a_constant_clock_offset_and_forgets_a_clock_step_with
 def test_the_guard_refuses_a_non_positive_lag():
     with pytest.raises(ValueError, match="max_lag_s must be > 0"):
         InputLagGuard(0.0)
+
+
+def _control(driver, keys, **fields) -> None:
+    driver.publish(keys.trial_control, TrialControl(**fields).to_bytes())
+
+
+def test_a_start_or_reset_without_a_live_requester_or_bridge_is_refused_with_the_reason(study):
+    rig = load_rig_config()
+    keys = RigKeys(rig.name)
+    hub = MemoryHub()
+    node_bus, driver = MemoryTransport(hub), MemoryTransport(hub)
+    node = SolverNode(node_bus, keys, study, rig).start()
+    events: list[Event] = []
+    driver.subscribe(keys.events, lambda k, p: events.append(Event.from_bytes(p)))
+    try:
+        driver.publish(keys.robot_state, JointState(seq=1, t_ns=now_ns(), q=node.model.start_q, dq=np.zeros(7)).to_bytes())
+        hubo = driver.declare_liveliness(keys.alive("hubo", rig.hubo.name))
+        mocap = driver.declare_liveliness(keys.alive("mocap", rig.mocap.name))
+        _control(driver, keys, action="start", task="stirring", trial=3, condition="sdc")  # no source at all
+        _control(driver, keys, action="start", task="stirring", trial=3, condition="sdc", source="server/console")  # not alive
+        rejected = [e.message for e in events if e.kind == "control.rejected"]
+        assert len(rejected) == 2 and "names no sender" in rejected[0] and "server/console not alive" in rejected[1]
+        server = driver.declare_liveliness(keys.alive("server", "console"))
+        mocap.close()
+        _control(driver, keys, action="reset", task="stirring", source="server/console")
+        assert "mocap/hand not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
+        assert node.mode == "idle"
+        mocap = driver.declare_liveliness(keys.alive("mocap", rig.mocap.name))
+        _control(driver, keys, action="start", task="stirring", trial=3, condition="sdc", source="server/console")
+        assert node.mode == "running" and node.supervisor == ("server", "console")
+        for token in (hubo, mocap, server):
+            token.close()
+    finally:
+        node.close()
+        driver.close()
+        node_bus.close()
+
+
+@pytest.mark.parametrize("lost", ["hubo", "mocap", "tool"])
+def test_a_peer_lost_mid_trial_interrupts_it_and_no_command_follows_until_a_reset(rig_bus, lost):
+    node, driver, keys, commands, events = rig_bus
+    assert node.mode == "running"
+    for seq in range(1, 6):
+        _hand(driver, keys, seq)
+    assert len(commands) == 5
+    index = {"hubo": 0, "mocap": 1, "tool": 2}[lost]
+    node.tokens[index].close()
+    interrupted = [e for e in events if e.kind == "trial.interrupted"]
+    assert len(interrupted) == 1 and interrupted[0].level == "error"
+    assert interrupted[0].detail["task"] == "stirring" and interrupted[0].detail["trial"] == 3
+    assert interrupted[0].detail["lost"]["role"] == lost and lost in interrupted[0].detail["reason"]
+    assert node.mode == "idle" and node.run is None
+    for seq in range(6, 11):
+        _hand(driver, keys, seq)
+    assert len(commands) == 5, "the solver kept commanding after it lost a peer the trial needs"
+    _control(driver, keys, action="start", task="stirring", trial=3, condition="sdc", source="tool/test")
+    if lost == "tool":  # the requester is gone: nobody may start it again under its name
+        assert node.mode == "idle" and "tool/test not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
+    else:
+        assert "not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]

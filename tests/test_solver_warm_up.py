@@ -31,10 +31,11 @@ def loaded():
 rig = load_rig_config(); keys = RigKeys(rig.name); hub = MemoryHub()
 node = SolverNode(MemoryTransport(hub), keys, load_study("paper_hri2018"), rig).start()
 driver = MemoryTransport(hub)
+tokens = [driver.declare_liveliness(keys.alive(r, n)) for r, n in (("hubo", rig.hubo.name), ("mocap", rig.mocap.name), ("tool", "test"))]
 driver.publish(keys.robot_state, JointState(seq=1, t_ns=now_ns(), q=node.model.start_q, dq=np.zeros(7)).to_bytes())
 before = loaded()
 for condition in ("sdc", "svf", "direct"):
-    driver.publish(keys.trial_control, TrialControl(action="start", task="stirring", trial=3, condition=condition).to_bytes())
+    driver.publish(keys.trial_control, TrialControl(action="start", task="stirring", trial=3, condition=condition, source="tool/test").to_bytes())
     for seq in range(1, 6):
         sample = HandSample(seq=seq, t_ns=now_ns(), valid=True, position=[0.0, 0.001 * seq, 1.1], quaternion=[0.0, 0.0, 0.0, 1.0])
         driver.publish(keys.mocap_hand, sample.to_bytes())

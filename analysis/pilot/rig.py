@@ -51,6 +51,7 @@ class LockstepRig:
         self.events: queue.SimpleQueue[Event] = queue.SimpleQueue()
         self._events_sub = self.transport.subscribe(self.keys.events, self._on_event)
         self.solver = SolverNode(self.transport, self.keys, study, self.rig)
+        self._token = self.transport.declare_liveliness(self.keys.alive("tool", "pilot"))  # the solver's supervisor
         limits = load_joint_limits()
         self.arm = SimHubo(limits, load_start_q(), time_constant_s=self.rig.hubo.sim_time_constant_s,
                            gripper_rate=self.rig.hubo.sim_gripper_rate, clock=self.clock.now)
@@ -106,8 +107,8 @@ class LockstepRig:
         return done()
 
     def control(self, **fields) -> None:
-        """Publish a ``trial/control`` message as the experimenter (source ``pilot/experimenter``)."""
-        self.transport.publish(self.keys.trial_control, TrialControl(source="pilot/experimenter", **fields).to_bytes())
+        """Publish a ``trial/control`` message as the experimenter (source ``tool/pilot``, alive on the bus)."""
+        self.transport.publish(self.keys.trial_control, TrialControl(source="tool/pilot", **fields).to_bytes())
 
     def reset_to(self, task: str, max_s: float = 30.0) -> None:
         """Open the gripper and move the arm to ``task``'s start configuration (the experimenter's reset)."""

@@ -35,6 +35,9 @@ class EventKind:
     """The solver skipped hand samples that queued too long (detail: skipped since the last report, skipped_total)."""
     PEER_LOST = "peer.lost"
     PEER_FOUND = "peer.found"
+    TRIAL_INTERRUPTED = "trial.interrupted"
+    """A process the trial needs was lost (detail: reason, lost {role, name}; task, trial when one ran):
+    the solver stopped commanding and the session server records the trial as interrupted."""
 
 
 class Event(pydantic.BaseModel):

@@ -80,11 +80,14 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
     quat = np.array([0.0, 0.0, 0.0, 1.0])
     seq0 = int(time.time() * 1000) * 10000  # distinct from any earlier run's sequence numbers
     # Reset the arm to the stirring start and start a trial, feeding samples while it resets.
-    transport.publish(keys.trial_control, TrialControl(action="reset", task="stirring").to_bytes())
+    # The bench plays the mocap bridge and the experimenter: the solver moves the arm only for live ones.
+    tokens = [transport.declare_liveliness(keys.alive("mocap", "hand")), transport.declare_liveliness(keys.alive("tool", "bench"))]
+    time.sleep(0.2)
+    transport.publish(keys.trial_control, TrialControl(action="reset", task="stirring", source="tool/bench").to_bytes())
     for k in range(200):
         pub.put(HandSample(seq=seq0 + k, t_ns=now_ns(), valid=True, position=_hand_position(0.0), quaternion=quat).to_bytes())
         time.sleep(0.01)
-    transport.publish(keys.trial_control, TrialControl(action="start", task="stirring", trial=3, condition="sdc").to_bytes())
+    transport.publish(keys.trial_control, TrialControl(action="start", task="stirring", trial=3, condition="sdc", source="tool/bench").to_bytes())
     time.sleep(0.1)
     with lock:
         received.clear()
@@ -102,8 +105,10 @@ def run_rate(transport, keys, rate_hz: float, duration_s: float) -> dict:
         pub.put(sample.to_bytes())
     time.sleep(0.5)
     cpu_after = cpu_times()
-    transport.publish(keys.trial_control, TrialControl(action="stop").to_bytes())
+    transport.publish(keys.trial_control, TrialControl(action="stop", source="tool/bench").to_bytes())
     time.sleep(1.1)  # the solver reports skipped samples at most once a second
+    for token in tokens:
+        token.close()
     sub.close()
     events.close()
     pub.close()

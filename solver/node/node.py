@@ -20,6 +20,12 @@
 - Trial events: ``trial.started``, ``segment.complete``, ``edge.hit``, ``trial.completed``,
   ``trial.stopped``; solver state for the display at ``display_rate_hz``.
 - The node commands nothing until it has seen the arm's measured joint angles (robot/state).
+- Nothing moves that nobody supervises: ``start`` and ``reset`` are refused (``control.rejected``, with
+  the reason) unless the Hubo bridge, the mocap bridge and the sender of the request (its
+  ``source``, ``<role>/<name>``, e.g. ``server/console``) are alive on the bus. When one of them is
+  lost during a trial or a reset, the trial ends as ``trial.interrupted`` (with the lost peer) and the
+  node stops commanding until the next accepted ``reset`` or ``start``: the Hubo bridge's watchdog
+  holds the arm.
 Nothing received on the bus can raise out of the node: a bad payload is rejected with a reason.
 """
 
@@ -96,8 +102,12 @@ class SolverNode:
             transport.subscribe(keys.trial_control, self._on_control),
             transport.subscribe(keys.robot_state, self._on_robot_state),
         ]
+        self.commanding = True
+        """False after an interruption: no command at all until an accepted reset or start."""
+        self.supervisor: tuple[str, str] | None = None
+        """``(role, name)`` of the process that started the running trial or reset (it must stay alive)."""
         self.token = transport.declare_liveliness(keys.alive("solver", name))
-        self.monitor = LivelinessMonitor(transport, keys, report_source=self.source)
+        self.monitor = LivelinessMonitor(transport, keys, self._peer_changed, report_source=self.source)
         self._thread: threading.Thread | None = None
 
     def _warm_up(self) -> None:
@@ -156,6 +166,47 @@ class SolverNode:
                 self.tracker.q = np.clip(state.q, self.model.lower, self.model.upper)
                 self.mode = "idle"
                 self.reporter.event("solver.ready", "robot state seen; holding the arm where it is")
+
+    # -- supervision: who must be alive for the arm to move --------------------------------------------
+    def required_peers(self) -> list[tuple[str, str]]:
+        """The bridges every trial and reset needs alive, and the supervisor of the current one."""
+        peers = [("hubo", self.rig.hubo.name), ("mocap", self.rig.mocap.name)]
+        return peers + ([self.supervisor] if self.supervisor is not None else [])
+
+    def _check_supervised(self, c: TrialControl) -> tuple[str, str]:
+        """The request's sender as ``(role, name)``; ValueError naming what is missing when the arm may not move."""
+        parts = (c.source or "").split("/")
+        if len(parts) != 2 or not all(parts):
+            raise ValueError(f"refused: the request names no sender (source {c.source!r}); a {c.action} needs one that declares "
+                             "alive/<role>/<name> on the bus, e.g. source 'server/console'")
+        asker = (parts[0], parts[1])
+        alive = self.monitor.alive
+        missing = [f"{r}/{n}" for r, n in [("hubo", self.rig.hubo.name), ("mocap", self.rig.mocap.name), asker] if (r, n) not in alive]
+        if missing:
+            raise ValueError(f"refused: {', '.join(missing)} not alive on the bus; nothing moves that nobody supervises")
+        return asker
+
+    def _peer_changed(self, role: str, name: str, alive: bool) -> None:
+        if alive:
+            return
+        with self._lock:
+            if self._closed or (role, name) not in self.required_peers():
+                return
+            if self.mode in ("running", "resetting"):
+                self._interrupt(f"{role}/{name} lost", role=role, name=name)
+
+    def _interrupt(self, reason: str, **detail) -> None:
+        """End the trial or reset as interrupted and stop commanding (the bridge's watchdog holds the arm)."""
+        self._report_behind(time.monotonic(), force=True)
+        run = self.run
+        fields = {"task": run.task, "trial": run.trial, "segments_completed": run.machine.index} if run is not None else {}
+        self.reporter.event(EventKind.TRIAL_INTERRUPTED,
+                            f"{'trial ' + str(run.trial) + ' of ' + run.task if run else 'reset'} interrupted: {reason}; the arm holds",
+                            level="error", reason=reason, was=self.mode, lost=detail, **fields)
+        self.run = None
+        self.mode = "idle"
+        self.commanding = False
+        self.supervisor = None
 
     # -- the watchdog thread: notices a silent mocap stream ----------------------------------------------
     def start(self) -> "SolverNode":
@@ -224,9 +275,12 @@ class SolverNode:
                                 edge_hits=self.run.edge_band.hits if self.run.edge_band else 0)
             self.mode = "idle"
             self.run = None
+            self.supervisor = None
 
     # -- outputs ---------------------------------------------------------------------------------------
     def _publish_command(self, sample: HandSample) -> None:
+        if not self.commanding:
+            return
         self.command_seq += 1
         self._pub_cmd.put(JointCommand.encode(sample.seq, sample.t_ns, self.tracker.q, self.gripper))
         self.samples_processed += 1
@@ -279,7 +333,7 @@ class SolverNode:
                 self._end_trial("estop")
                 self.mode = "estopped"
             elif c.action == "reset":
-                self._begin_reset(c.task)
+                self._begin_reset(c)
             elif c.action == "gripper":
                 self.gripper = float(c.gripper)
             elif c.action == "set_controller":
@@ -292,6 +346,7 @@ class SolverNode:
             raise ValueError(f"cannot start a trial while {self.mode.replace('_', ' ')} (send reset after an e-stop)")
         if self.mode == "running":
             raise ValueError(f"trial {self.run.trial} of {self.run.task} is running; stop it first")
+        asker = self._check_supervised(c)
         condition = c.condition or "direct"
         mapping = MimicryMapping(self.rig.mimicry.rotation_mocap_to_robot, self.rig.mimicry.translation_scale)
         self.tracker.ik.reset()
@@ -299,6 +354,8 @@ class SolverNode:
         self.lag_guard.reset()
         self.gripper = 0.0  # every trial begins with the gripper open (the objects were reset)
         self.mode = "running"
+        self.supervisor = asker
+        self.commanding = True
         self.held_reason = None
         self.reporter.event("trial.started", f"{c.task} trial {c.trial} ({condition})", task=c.task, trial=c.trial,
                             condition=condition, controller=self.run.setting.controller, **self.run.setting.params())
@@ -309,18 +366,23 @@ class SolverNode:
             self.reporter.event("trial.stopped", f"trial {self.run.trial} of {self.run.task}: {why}", task=self.run.task,
                                 trial=self.run.trial, reason=why, segments_completed=self.run.machine.index)
         self.run = None
+        self.supervisor = None
         if self.mode in ("running", "resetting"):
             self.mode = "idle"
 
-    def _begin_reset(self, task: str | None) -> None:
+    def _begin_reset(self, c: TrialControl) -> None:
+        task = c.task
+        if self.mode == "waiting_for_robot":
+            raise ValueError("cannot reset before the robot's state is known")
+        asker = self._check_supervised(c)
         self._end_trial("reset")
         self.gripper = 0.0
         if self.mode == "estopped":
             self.mode = "idle"
-        if self.mode == "waiting_for_robot":
-            raise ValueError("cannot reset before the robot's state is known")
+        self.commanding = True
         if task is None:
             return
+        self.supervisor = asker
         settle = ToolTracker(self.model, IkSolver(self.model), self.tracker.reference_rotation)
         self._reset_target = settle.settle(self.study.start_pose(task))
         self.mode = "resetting"
@@ -333,6 +395,7 @@ class SolverNode:
         if np.max(np.abs(self._reset_target - self.tracker.q)) < 1e-6:
             self.tracker.q = self._reset_target.copy()
             self.mode = "idle"
+            self.supervisor = None
             self.reporter.event("robot.reset_done", "at the task's start configuration")
 
     def _set_controller(self, c: TrialControl) -> None:

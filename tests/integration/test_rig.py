@@ -33,7 +33,7 @@ QUAT = np.array([0.0, 0.0, 0.0, 1.0])
 class Bus:
     """This test's peer: records events, robot states and commands with their arrival times."""
 
-    def __init__(self, port: int) -> None:
+    def __init__(self, port: int, *, plays_mocap: bool = False) -> None:
         rig = with_overrides(load_rig_config(), zenoh={"port": port})
         self.keys = RigKeys(rig.name)
         self.transport = ZenohTransport.from_rig(rig)
@@ -44,7 +44,11 @@ class Bus:
         self.transport.subscribe(self.keys.events, self._on(self.events, Event))
         self.transport.subscribe(self.keys.robot_state, self._on(self.states, JointState))
         self.transport.subscribe(self.keys.robot_command, self._on(self.commands, JointCommand))
-        self.hand = self.transport.declare_publisher(self.keys.mocap_hand, reliable=True, express=True)
+        self.hand = self.transport.declare_publisher(self.keys.mocap_hand, **vars(self.keys.delivery(self.keys.mocap_hand)))
+        # The solver moves the arm only for a live requester, with a live mocap bridge (issue 11).
+        self.tokens = [self.transport.declare_liveliness(self.keys.alive("tool", "test"))]
+        if plays_mocap:
+            self.tokens.append(self.transport.declare_liveliness(self.keys.alive("mocap", "hand")))
 
     def _on(self, sink, cls):
         def callback(key, payload):
@@ -54,7 +58,7 @@ class Bus:
         return callback
 
     def control(self, **fields) -> None:
-        self.transport.publish(self.keys.trial_control, TrialControl(source="test", **fields).to_bytes())
+        self.transport.publish(self.keys.trial_control, TrialControl(source="tool/test", **fields).to_bytes())
 
     def event_kinds(self, since: float = 0.0) -> list[str]:
         with self._lock:
@@ -82,7 +86,7 @@ def rig():
         sup.start("hubo", "hubo", "--backend", "sim", "--zenoh-port", str(port))
         sup.start("solver", "solver", "--zenoh-port", str(port))
         sup.wait_ready(60)
-        bus = Bus(port)
+        bus = Bus(port, plays_mocap=True)
         with LivelinessMonitor(bus.transport, bus.keys) as monitor:
             assert monitor.wait_for("solver", "main", 20) and monitor.wait_for("hubo", "arm", 20)
         try:
