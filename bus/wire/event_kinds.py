@@ -83,6 +83,8 @@ KIND_SPECS: dict[str, KindSpec] = {
     "robot.reset_done": KindSpec(("solver",)),
     "robot.resetting": KindSpec(("solver",), {"task": TEXT}),
     "control.rejected": KindSpec(("solver",), {"action": TEXT}),
+    # the session server ends its trial as interrupted on it (issue 11); the server's own has trial 0 for practice
+    "trial.interrupted": KindSpec(("solver", "server"), {"reason": Field("str", required=True), "trial": Field("int", 0, MAX_TRIAL), "task": TEXT}),
     "solver.behind": KindSpec(("solver",), {"skipped": COUNT, "skipped_total": COUNT}),
     "hubo.hold": KindSpec(("hubo",), {"reason": TEXT, "command_age_s": Field("number", 0, 1e9, nullable=True)}),
     "hubo.resume": KindSpec(("hubo",)),
