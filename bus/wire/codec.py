@@ -41,8 +41,8 @@ def pack_header(kind: PayloadType, version: int, seq: int, t_ns: int) -> bytes:
     return HEADER.pack(MAGIC, int(kind), version, seq, t_ns)
 
 
-def unpack_header(data, kind: PayloadType, version: int, name: str) -> tuple[int, int]:
-    """``(seq, t_ns)`` of a payload that must be of ``kind``/``version``; WireError otherwise."""
+def unpack_header(data, kind: PayloadType, version: int | tuple[int, ...], name: str) -> tuple[int, int]:
+    """``(seq, t_ns)`` of a payload that must be of ``kind`` and ``version`` (or one of the versions given); WireError otherwise."""
     data = as_bytes(data, name)
     if len(data) < HEADER.size:
         raise WireError(f"{name}: payload of {len(data)} bytes is shorter than the {HEADER.size}-byte header")
@@ -52,8 +52,9 @@ def unpack_header(data, kind: PayloadType, version: int, name: str) -> tuple[int
     if got_kind != kind:
         known = {int(k): k.name for k in PayloadType}
         raise WireError(f"{name}: payload type {got_kind} ({known.get(got_kind, 'unknown')}); expected {int(kind)} ({kind.name})")
-    if got_version != version:
-        raise WireError(f"{name}: unsupported version {got_version}; this build reads version {version}")
+    versions = version if isinstance(version, tuple) else (version,)
+    if got_version not in versions:
+        raise WireError(f"{name}: unsupported version {got_version}; this build reads version {' or '.join(map(str, versions))}")
     return seq, t_ns
 
 

@@ -13,8 +13,14 @@ from bus.wire.codec import (
     HEADER, MAGIC, PayloadType, check_length, check_u64, checked_instance, pack_header, read_only, unpack_header, vector, whole,
 )
 
-VERSION = 1
-_BODY = struct.Struct("<B3d4d")  # valid, position (3), quaternion xyzw (4)
+VERSION = 2
+"""Layout version written. Version 2 turned version 1's valid byte into flags (bit 0 valid, bit 1
+repeated = not new); a version-1 payload (valid byte 0 or 1) still decodes, as a new sample."""
+READS = (1, 2)
+"""Layout versions :meth:`HandSample.from_bytes` accepts."""
+VALID_FLAG = 0x01
+REPEATED_FLAG = 0x02
+_BODY = struct.Struct("<B3d4d")  # flags, position (3), quaternion xyzw (4)
 SIZE = HEADER.size + _BODY.size
 """Encoded size: 77 bytes."""
 _WHOLE = whole(_BODY)
@@ -42,6 +48,9 @@ class HandSample:
     """Position (m), shape (3,), in the mocap frame; None when not valid."""
     quaternion: np.ndarray | None = None
     """Orientation as a unit quaternion ``[x, y, z, w]``, shape (4,); None when not valid."""
+    new: bool = True
+    """False when this is a republished sample: the source had nothing newer since the previous one
+    (the mocap bridge publishes at its own rate; a replayed file or a slower tracker repeats)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "seq", check_u64("HandSample.seq", self.seq))
@@ -49,6 +58,9 @@ class HandSample:
         if not isinstance(self.valid, (bool, np.bool_)):
             raise WireError(f"HandSample.valid must be a bool; got {self.valid!r}")
         object.__setattr__(self, "valid", bool(self.valid))
+        if not isinstance(self.new, (bool, np.bool_)):
+            raise WireError(f"HandSample.new must be a bool; got {self.new!r}")
+        object.__setattr__(self, "new", bool(self.new))
         if not self.valid:
             object.__setattr__(self, "position", None)
             object.__setattr__(self, "quaternion", None)
@@ -65,20 +77,22 @@ class HandSample:
         object.__setattr__(self, "quaternion", unit)
 
     @classmethod
-    def missing(cls, seq: int, t_ns: int) -> "HandSample":
+    def missing(cls, seq: int, t_ns: int, *, new: bool = True) -> "HandSample":
         """An invalid (occluded / missing) sample."""
-        return cls(seq=seq, t_ns=t_ns, valid=False)
+        return cls(seq=seq, t_ns=t_ns, valid=False, new=new)
 
-    def to_bytes(self, seq: int | None = None) -> bytes:
-        """The 77-byte wire form; with ``seq``, that of this sample renumbered (what the mocap bridge
-        publishes: a tracker's latest sample under the bridge's own sequence number, without the
-        ~20 us of validating it again in ``dataclasses.replace``)."""
+    def to_bytes(self, seq: int | None = None, *, new: bool | None = None) -> bytes:
+        """The 77-byte wire form; with ``seq`` (and ``new``), that of this sample renumbered (and marked
+        new or repeated): what the mocap bridge publishes, a tracker's latest sample under the bridge's
+        own sequence number, without the ~20 us of validating it again in ``dataclasses.replace``."""
         seq = self.seq if seq is None else check_u64("HandSample.seq", seq)
+        new = self.new if new is None else bool(new)
+        flags = (VALID_FLAG if self.valid else 0) | (0 if new else REPEATED_FLAG)
         if self.valid:
             pose = (*self.position.tolist(), *self.quaternion.tolist())
         else:
             pose = (float("nan"),) * 7
-        return pack_header(PayloadType.HAND_SAMPLE, VERSION, seq, self.t_ns) + _BODY.pack(int(self.valid), *pose)
+        return pack_header(PayloadType.HAND_SAMPLE, VERSION, seq, self.t_ns) + _BODY.pack(flags, *pose)
 
     @classmethod
     def from_bytes(cls, data) -> "HandSample":
@@ -86,19 +100,24 @@ class HandSample:
         if type(data) is bytes and len(data) == SIZE:
             # The solver decodes every sample: a well-formed valid one is checked in one pass (~6 us
             # instead of ~17 us); anything else, and every error message, takes the path below.
-            magic, kind, version, seq, t_ns, valid, *pose = _WHOLE.unpack(data)
-            if magic == MAGIC and kind == PayloadType.HAND_SAMPLE and version == VERSION and valid == 1 and all(map(math.isfinite, pose)):
+            magic, kind, version, seq, t_ns, flags, *pose = _WHOLE.unpack(data)
+            if magic == MAGIC and kind == PayloadType.HAND_SAMPLE and version == VERSION and flags & ~REPEATED_FLAG == VALID_FLAG \
+                    and all(map(math.isfinite, pose)):
                 quat = np.array(pose[3:])
                 norm = math.sqrt(float(quat @ quat))
                 if abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE:
                     unit = quat / norm
                     unit.setflags(write=False)
-                    return checked_instance(cls, seq=seq, t_ns=t_ns, valid=True, position=read_only(pose[:3]), quaternion=unit)
-        seq, t_ns = unpack_header(data, PayloadType.HAND_SAMPLE, VERSION, "HandSample")
+                    return checked_instance(cls, seq=seq, t_ns=t_ns, valid=True, position=read_only(pose[:3]), quaternion=unit,
+                                            new=not flags & REPEATED_FLAG)
+        seq, t_ns = unpack_header(data, PayloadType.HAND_SAMPLE, READS, "HandSample")
         check_length(data, SIZE, "HandSample")
-        valid, *pose = _BODY.unpack_from(data, HEADER.size)
-        if valid not in (0, 1):
-            raise WireError(f"HandSample: valid flag must be 0 or 1; got {valid}")
-        if not valid:
-            return cls.missing(seq, t_ns)
-        return cls(seq=seq, t_ns=t_ns, valid=True, position=pose[:3], quaternion=pose[3:])
+        flags, *pose = _BODY.unpack_from(data, HEADER.size)
+        allowed = (0, 1) if data[3] == 1 else (0, 1, 2, 3)
+        if flags not in allowed:
+            raise WireError(f"HandSample: flags byte must be one of {allowed} in version {data[3]} "
+                            f"(bit 0 valid{', bit 1 repeated' if data[3] > 1 else ''}); got {flags}")
+        new = not flags & REPEATED_FLAG
+        if not flags & VALID_FLAG:
+            return cls.missing(seq, t_ns, new=new)
+        return cls(seq=seq, t_ns=t_ns, valid=True, position=pose[:3], quaternion=pose[3:], new=new)

@@ -5,7 +5,8 @@
 
 Every tick (1 / ``rate_hz`` s) it publishes one :class:`bus.wire.HandSample` with the next sequence
 number: the newest pose from the backend if it is at most ``stale_timeout_s`` old (``t_ns`` stays the
-backend's, so a repeated pose is recognisable), otherwise an invalid sample (occluded, missing, not
+backend's, so a repeated pose is recognisable, and ``new`` is False when the backend had nothing newer
+since the last tick: a republished sample), otherwise an invalid sample (occluded, missing, not
 connected yet, or the backend's read failed: logged rate-limited, the stream goes on). Losing and
 finding the body are reported as ``mocap.body_lost`` / ``mocap.body_found`` events. The liveliness token is declared before the backend connects and stays up while it retries.
 """
@@ -80,11 +81,15 @@ class MocapBridge(BackgroundLoop):
             self._latest = fresh
         now = self.clock_ns()
         latest = self._latest
+        new = fresh is not None
         if not failed and latest is not None and latest.valid and now - latest.t_ns <= self.stale_timeout_ns:
             sample = latest  # published under the bridge's sequence number below
+        elif not failed and latest is not None and not latest.valid:
+            sample = latest  # the backend's own invalid sample (occluded), repeated while nothing newer comes
         else:
-            sample = HandSample.missing(seq=self.seq + 1, t_ns=latest.t_ns if latest is not None and not latest.valid else now)
-        self._pub.put(sample.to_bytes(seq=self.seq + 1))
+            sample = HandSample.missing(seq=self.seq + 1, t_ns=now)  # never tracked, stale or a failed read: a new observation of nothing
+            new = True
+        self._pub.put(sample.to_bytes(seq=self.seq + 1, new=new))
         self.seq += 1
         self.valid_published += sample.valid
         if sample.valid != self._tracking:

@@ -44,8 +44,9 @@ def _replay(settings: MocapSettings, ctx: BackendContext) -> MocapBackend:
     from robot_bridge.mocap.backends.replay import ReplayBackend
 
     if settings.replay_file is None:
-        raise MocapError("the replay backend needs a CSV file: --replay FILE or mocap.replay_file in the rig file")
-    return ReplayBackend(ctx.rig.resolve(settings.replay_file), loop=settings.replay_loop, report=ctx.reporter.event)
+        raise MocapError("the replay backend needs a recording: --replay FILE (.csv, .tsv, .c3d) or mocap.replay_file in the rig file")
+    return ReplayBackend(ctx.rig.resolve(settings.replay_file), loop=settings.replay_loop, body=settings.rigid_body,
+                         report=ctx.reporter.event)
 
 
 def _gizmo(settings: MocapSettings, ctx: BackendContext) -> MocapBackend:

@@ -169,7 +169,7 @@ def test_factory_picks_the_configured_backend_and_names_problems(tmp_path):
     rig = rig_config_from_dict({"mocap": {"backend": "gizmo"}})
     assert isinstance(make_mocap_backend(rig.mocap, ctx(rig)), GizmoBackend)
     rig = rig_config_from_dict({"mocap": {"backend": "replay"}})
-    with pytest.raises(MocapError, match="needs a CSV"):
+    with pytest.raises(MocapError, match="needs a recording"):
         make_mocap_backend(rig.mocap, ctx(rig))
     rig = rig_config_from_dict({"mocap": {"backend": "vicon"}})
     with pytest.raises(MocapError, match="needs a host"):

@@ -128,7 +128,7 @@ def test_value_ranges_and_shapes_are_checked():
         JointState(seq=1, t_ns=1, q=Q, dq=Q, held=True, hold_reason=42)
     hand = bytearray(_samples()["hand"].to_bytes())
     hand[20] = 7
-    with pytest.raises(WireError, match="valid flag"):
+    with pytest.raises(WireError, match="flags byte"):
         HandSample.from_bytes(bytes(hand))
 
 
@@ -227,11 +227,12 @@ def test_joint_command_encode_names_a_gripper_that_is_not_a_number():
 def test_hand_sample_fast_decode_equals_the_checked_one():
     """bytes take the one-pass decode, a bytearray the checked path: same fields, same rejections."""
     rng = np.random.default_rng(4)
-    for _ in range(50):
+    for i in range(50):
         quat = rng.normal(size=4)
         quat *= (1.0 + rng.uniform(-9e-4, 9e-4)) / np.linalg.norm(quat)  # off unit, inside the tolerance
-        data = codec.pack_header(codec.PayloadType.HAND_SAMPLE, 1, int(rng.integers(1 << 62)), int(rng.integers(1 << 62)))
-        data += struct.pack("<B3d4d", 1, *rng.normal(size=3), *quat)
+        version, flags = ((1, 1), (2, 1), (2, 3))[i % 3]  # v1 valid; v2 valid new; v2 valid repeated
+        data = codec.pack_header(codec.PayloadType.HAND_SAMPLE, version, int(rng.integers(1 << 62)), int(rng.integers(1 << 62)))
+        data += struct.pack("<B3d4d", flags, *rng.normal(size=3), *quat)
         fast, checked = HandSample.from_bytes(data), HandSample.from_bytes(bytearray(data))
         assert _fields(fast) == _fields(checked)
         assert not fast.position.flags.writeable and not fast.quaternion.flags.writeable
@@ -261,3 +262,23 @@ def test_a_hand_sample_renumbered_on_the_wire_is_the_sample_with_that_seq():
     assert HandSample.from_bytes(HandSample.missing(1, 2).to_bytes(seq=5)).seq == 5
     with pytest.raises(WireError, match="seq"):
         hand.to_bytes(seq=-1)
+
+
+def test_a_republished_hand_sample_is_marked_not_new_and_version_1_payloads_still_decode():
+    hand = _samples()["hand"]
+    assert hand.new and HandSample.from_bytes(hand.to_bytes()).new
+    again = HandSample.from_bytes(hand.to_bytes(seq=8, new=False))
+    assert not again.new and again.valid and again.seq == 8 and np.allclose(again.position, hand.position)
+    assert not HandSample.from_bytes(HandSample.missing(1, 2, new=False).to_bytes()).new
+    assert HandSample.from_bytes(HandSample.missing(1, 2).to_bytes()).new
+    # a version-1 payload (what the first round's bridges sent): valid byte 0/1, always a new sample
+    v1 = codec.pack_header(codec.PayloadType.HAND_SAMPLE, 1, 3, 10**18) + struct.pack("<B3d4d", 1, 0.1, -0.2, 0.3, 0, 0, 0, 1)
+    old = HandSample.from_bytes(v1)
+    assert old.valid and old.new and old.seq == 3 and np.allclose(old.position, [0.1, -0.2, 0.3])
+    with pytest.raises(WireError, match="flags byte"):  # version 1 had no repeated bit
+        HandSample.from_bytes(v1[:20] + bytes([3]) + v1[21:])
+    v3 = codec.pack_header(codec.PayloadType.HAND_SAMPLE, 3, 3, 1) + v1[20:]
+    with pytest.raises(WireError, match="version 3; this build reads version 1 or 2"):
+        HandSample.from_bytes(v3)
+    with pytest.raises(WireError, match="new must be a bool"):
+        HandSample(seq=1, t_ns=1, valid=False, new=1)
