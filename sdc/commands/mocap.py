@@ -17,7 +17,9 @@ def register(subparsers) -> argparse.ArgumentParser:
             "is occluded or the tracker is not connected), declares alive/mocap/<name>, reports an\n"
             "unreachable tracker on sdc/<rig>/events within 3 s and keeps retrying. Other sources:\n"
             "  sdc mocap --backend mock                      libmotioncapture's mock tracker\n"
-            "  sdc mocap --backend replay --replay trial.csv  a CSV t_s,x,y,z,qx,qy,qz,qw\n"
+            "  sdc mocap --backend replay --replay trial.csv  a recording: the CSV t_s,x,y,z,qx,qy,qz,qw, a\n"
+            "                                                Qualisys 6D .tsv, a Vicon Nexus .csv, a .c3d or an\n"
+            "                                                OptiTrack Motive .csv (rigid body --body)\n"
             "  sdc mocap --backend gizmo                     the pose published on mocap/gizmo\n"
             "Ctrl-C or SIGTERM stops it cleanly."
         ),
@@ -29,7 +31,8 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--body", help="rigid body name of the hand in the tracker (default hand)")
     parser.add_argument("--rate", type=float, metavar="HZ", help="publish rate in Hz (default 100)")
     parser.add_argument("--name", help="node name for alive/mocap/<name> (default hand)")
-    parser.add_argument("--replay", metavar="CSV", help="replay backend: file of t_s,x,y,z,qx,qy,qz,qw rows")
+    parser.add_argument("--replay", metavar="FILE", help="replay backend: a recording (.csv t_s,x,y,z,qx,qy,qz,qw; Qualisys .tsv; "
+                        "Nexus or Motive .csv; .c3d); see sdc import")
     parser.add_argument("--once", action="store_true", help="replay backend: play the file once instead of looping")
     parser.add_argument("--mock-bodies", metavar="SPEC", help="mock backend: bodies as name(x,y,z,qw,qx,qy,qz);...")
     add_bus_arguments(parser)

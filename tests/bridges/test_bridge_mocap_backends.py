@@ -54,15 +54,20 @@ def test_replay_follows_recorded_timing_and_occlusions(tmp_path):
         assert replay.read() is None  # played once
 
 
-def test_replay_loops(tmp_path):
+def test_replay_loops_and_the_new_lap_starts_where_the_hand_was(tmp_path):
     path = _csv(tmp_path, ["0,0.1,0,0,0,0,0,1", "1,0.2,0,0,0,0,0,1"])
     clock = Clock()
     with ReplayBackend(path, loop=True, clock=clock) as replay:
         replay.read()
         clock.t = 1.0
         assert replay.read().position[0] == pytest.approx(0.2)
-        clock.t = 2.0  # period = span + one interval = 2 s
-        assert replay.read().position[0] == pytest.approx(0.1)
+        clock.t = 2.0  # period = span + one interval = 2 s: the file's first row, re-anchored at the last pose
+        assert replay.read().position[0] == pytest.approx(0.2)
+        clock.t = 3.0  # the offset (0.1 m) faded out within 0.75 s: the file's own second row
+        assert replay.read().position[0] == pytest.approx(0.2)
+        clock.t = 4.0  # the next seam re-anchors again: no jump back to 0.1
+        assert replay.read().position[0] == pytest.approx(0.2)
+        assert replay.seams == 2
 
 
 @pytest.mark.parametrize(

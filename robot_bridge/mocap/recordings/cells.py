@@ -32,7 +32,7 @@ def pick_body(path: Path, wanted: str | None, names: list[str], what: str) -> st
     if wanted is None:
         if len(names) == 1:
             return names[0]
-        raise RecordingError(f"{path}: {len(names)} {what}s ({', '.join(names)}); choose one with --body")
+        raise RecordingError(f"{path}: more than one {what} ({', '.join(names)}); choose one with --body")
     for same in (lambda a, b: a == b, lambda a, b: a.lower() == b.lower()):
         for name in names:
             if same(name, wanted) or same(name.split(":")[-1], wanted):

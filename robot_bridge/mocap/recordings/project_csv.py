@@ -107,11 +107,12 @@ def format_row(t_s: float, pose) -> str:
     return f"{t_s:.6f},{x:.7f},{y:.7f},{z:.7f},{qx:.8f},{qy:.8f},{qz:.8f},{qw:.8f}"
 
 
-def project_csv_text(recording: Recording) -> str:
-    """``recording`` as the project's CSV (header comments from its notes, then the header and the rows)."""
+def project_csv_text(recording: Recording, origin: str | None = None) -> str:
+    """``recording`` as the project's CSV (header comments from its notes, then the header and the rows);
+    ``origin``: the file it was read from, named in the header."""
     valid = recording.valid
     notes = [
-        f"source: {recording.source}, body {recording.body!r}",
+        f"source: {recording.source}{' ' + origin if origin else ''}, body {recording.body!r}",
         *recording.notes,
         f"frames: {len(recording)} ({int((~valid).sum())} occluded, written as empty pose fields)"
         + (f", rate {recording.rate_hz:g} Hz" if recording.rate_hz else ""),
