@@ -4,7 +4,14 @@ Both paths start from the arm's start configuration: 2 s of approach to the path
 (not timed, not scored), then the path. Stirring: a horizontal circle of radius 0.08 m around
 (0.45, -0.25, -0.20) m in the torso frame, 4 s a lap, the tool orientation of start_q. Pouring:
 a 2 s minimum-jerk line from (0.45, -0.15, -0.05) to (0.45, -0.33, -0.02) m while the tool rolls
-1.75 rad about the task x axis, 1 s hold, and back. Times are wall-clock per ``IkSolver.solve``.
+1.75 rad about the task x axis, 1 s hold, and back. Excursions: the hand leaves the workspace from
+the start pose (0.9 m along +z, +x+z, +x-z and +x at 0.5 m/s: up to 0.4 m past the arm's reach),
+stays 0.3 s and comes back to hold the start pose 1 s; the stall watch, seed search and escape run
+here if anywhere. Times are wall-clock per ``IkSolver.solve``; ``median_us``, ``p99_us`` and
+``max_us`` (the worst tick) cover all three paths, each path also has its own. ``escape_searches``,
+``escapes`` and ``escape_ticks`` count how often a stall search began, an escape started and ticks
+were spent escaping; ``reconverge_max_s`` is the longest time from an excursion's hand coming to
+rest to the tool within 5 mm of it.
 """
 
 from __future__ import annotations
@@ -26,6 +33,12 @@ POUR_ROLL_RAD = 1.75
 POUR_MOVE_S = 2.0
 POUR_HOLD_S = 1.0
 APPROACH_S = 2.0
+EXCURSION_M = 0.9
+EXCURSION_SPEED_M_S = 0.5
+EXCURSION_DIRECTIONS = ((0.0, 0.0, 1.0), (1.0, 0.0, 1.0), (1.0, 0.0, -1.0), (1.0, 0.0, 0.0))
+EXCURSION_HOLD_OUT_S = 0.3
+EXCURSION_HOLD_IN_S = 1.0
+RECONVERGED_M = 0.005
 
 
 def _min_jerk(s: float) -> float:
@@ -61,6 +74,21 @@ def pour_path(R_start: np.ndarray, pours: int) -> list[tuple[np.ndarray, np.ndar
     return out
 
 
+def excursion_path(start_p: np.ndarray, R_start: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], list[int]]:
+    """Goals of the excursions out of reach and back, and the tick index where each return comes to rest."""
+    out: list[tuple[np.ndarray, np.ndarray]] = []
+    rests = []
+    n = int(round(EXCURSION_M / EXCURSION_SPEED_M_S / DT_S))
+    for d in EXCURSION_DIRECTIONS:
+        far = start_p + EXCURSION_M * np.array(d) / np.linalg.norm(d)
+        out += [(start_p + (far - start_p) * (k / n), R_start) for k in range(1, n + 1)]
+        out += [(far, R_start)] * int(round(EXCURSION_HOLD_OUT_S / DT_S))
+        out += [(far + (start_p - far) * (k / n), R_start) for k in range(1, n + 1)]
+        rests.append(len(out))
+        out += [(start_p, R_start)] * int(round(EXCURSION_HOLD_IN_S / DT_S))
+    return out, rests
+
+
 def _approach(start_p, start_R, goal_p, goal_R) -> list[tuple[np.ndarray, np.ndarray]]:
     n = int(round(APPROACH_S / DT_S))
     rv = Rotation.from_matrix(goal_R @ start_R.T).as_rotvec()
@@ -79,6 +107,7 @@ def track(solver, model, path) -> dict:
     for goal_p, goal_R in _approach(p0, R0, *path[0]):
         q = solver.solve(goal_p, goal_R, q, DT_S).q
     times = np.empty(len(path), dtype=np.int64)
+    errors = np.empty(len(path))
     pos_err = rot_err = speed = 0.0
     clearance = np.inf
     clipped = 0
@@ -89,13 +118,19 @@ def track(solver, model, path) -> dict:
         times[i] = time.perf_counter_ns() - t0
         speed = max(speed, float(np.max(np.abs(res.q - q))) / DT_S)
         q = res.q
+        errors[i] = res.position_error_m
         pos_err = max(pos_err, res.position_error_m)
         rot_err = max(rot_err, res.rotation_error_rad)
         clearance = min(clearance, res.min_clearance_m)
         clipped += res.clipped
         unreached += not res.reachable
+    us = times / 1e3
     return {
         "times_ns": times,
+        "errors_m": errors,
+        "median_us": float(np.median(us)),
+        "p99_us": float(np.percentile(us, 99)),
+        "max_us": float(np.max(us)),
         "max_position_error_m": pos_err,
         "max_rotation_error_rad": rot_err,
         "max_joint_speed_rad_s": speed,
@@ -114,7 +149,14 @@ def run(quick: bool = False) -> dict:
     R_start = model.fk(model.start_q)[1]
     stir = track(solver, model, circle_path(R_start, 1 if quick else 5))
     pour = track(solver, model, pour_path(R_start, 1 if quick else 3))
-    times_us = np.concatenate([stir.pop("times_ns"), pour.pop("times_ns")]) / 1e3
+    before = solver.escape_counts
+    path, rests = excursion_path(model.fk(model.start_q)[0], R_start)
+    exc = track(solver, model, path)
+    counts = {k: v - before[k] for k, v in solver.escape_counts.items()}
+    exc["reconverge_s"] = [_reconverge_s(exc["errors_m"], r) for r in rests]
+    for r in (stir, pour, exc):
+        r.pop("errors_m")
+    times_us = np.concatenate([stir.pop("times_ns"), pour.pop("times_ns"), exc.pop("times_ns")]) / 1e3
     return {
         "median_us": float(np.median(times_us)),
         "p99_us": float(np.percentile(times_us, 99)),
@@ -124,9 +166,21 @@ def run(quick: bool = False) -> dict:
         "target_median_us": 100.0,
         "stirring": stir,
         "pouring": pour,
+        "excursions": exc,
+        "escape_searches": counts["searches"],
+        "escapes": counts["escapes"],
+        "escape_ticks": counts["escape_ticks"],
+        "reconverge_max_s": max(exc["reconverge_s"]),
         "max_position_error_m": max(stir["max_position_error_m"], pour["max_position_error_m"]),
         "max_rotation_error_rad": max(stir["max_rotation_error_rad"], pour["max_rotation_error_rad"]),
     }
+
+
+def _reconverge_s(errors: np.ndarray, rest: int) -> float:
+    """Seconds from tick ``rest`` until the error stays under RECONVERGED_M for the rest of that hold."""
+    hold = errors[rest:rest + int(round(EXCURSION_HOLD_IN_S / DT_S))]
+    bad = np.nonzero(hold >= RECONVERGED_M)[0]
+    return float(0.0 if bad.size == 0 else (bad[-1] + 1) * DT_S)
 
 
 def describe(result: dict) -> str:
@@ -141,4 +195,10 @@ def describe(result: dict) -> str:
             f"max joint speed {r['max_joint_speed_rad_s']:.2f} rad/s; min clearance {r['min_clearance_m'] * 1e3:.1f} mm; "
             f"clipped {r['clipped_ticks']}/{r['ticks']} ticks"
         )
+    e = result["excursions"]
+    lines.append(
+        f"  excursions out of reach: solve median {e['median_us']:.1f} us, p99 {e['p99_us']:.1f} us, max {e['max_us']:.0f} us; "
+        f"back within 5 mm {', '.join(f'{s:.2f}' for s in e['reconverge_s'])} s after the hand came to rest; "
+        f"{result['escape_searches']} stall searches, {result['escapes']} escapes ({result['escape_ticks']} ticks)"
+    )
     return "\n".join(lines)

@@ -10,6 +10,12 @@ and hand against the torso, head and left arm). The bounds are hard: every comma
 more than ``velocity_limit * dt`` in one tick. A goal out of reach ends in the closest pose the
 arm can take, with ``reachable=False``; nothing returns NaN.
 
+No dead ends: near a singularity the posture wish also acts outside the null space, so an arm
+stretched after an out-of-reach goal stays on the bent-elbow side of the fold; and when tracking
+stalls anyway while another seed reaches the goal, ``solver.robot.ik_escape`` steers the arm
+there through joint space (Trac-IK's second solver with random restarts), within every bound.
+The joint count comes from the model (``ArmModel.nq``).
+
 Pinocchio computes the forward kinematics and Jacobians; the QP runs in numba.
 """
 
@@ -23,6 +29,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from solver.errors import SolverError
 from solver.robot import ik_kernel as K
+from solver.robot.ik_escape import DeadEndEscape
 from solver.robot.model import ArmModel
 from solver.robot.self_collision import obstacle_array
 from solver.validation import finite_array, number_in
@@ -63,6 +70,31 @@ class IkConfig(BaseModel):
     )
     manipulability_threshold: float = Field(
         0.01, gt=0, description="Manipulability sqrt(det(J J^T)) below which singularity damping starts (start_q: ~0.044)."
+    )
+    singular_posture_weight: float = Field(
+        10.0, ge=0, description="Weight of the posture wish in the full joint space near a singularity, per unit of singularity damping (1): keeps a stretched elbow on the posture's side of the fold."
+    )
+    singular_posture_error_m: float = Field(
+        0.02, gt=0, description="Weighted goal error (m) at which that weight is fully on; it fades in as (error/this)^2, so a reached goal keeps no bias."
+    )
+    escape: bool = Field(True, description="Escape dead ends: on a stall, seek the goal from other seeds and steer there (ik_escape).")
+    stall_position_m: float = Field(
+        0.003, gt=0, description="A tick misses its goal (for the stall watch) beyond this position error (m)..."
+    )
+    stall_rotation_rad: float = Field(0.05, gt=0, description="...or beyond this rotation error (rad).")
+    stall_window_s: float = Field(
+        0.05, gt=0, description="Time (s) over which a missed goal's error must fall by stall_progress, else the tracking stalled."
+    )
+    stall_progress: float = Field(
+        0.2, gt=0, lt=1, description="Share of the error (1) that must go per stall window to count as progress."
+    )
+    stall_saturation: float = Field(
+        0.9, gt=0, le=1, description="A joint at this share (1) of its velocity limit means the arm is behind a fast goal, not stalled."
+    )
+    escape_seed_solves: int = Field(4, ge=1, le=20, description="Static solves (of max_iterations Gauss-Newton steps) per seed tried.")
+    escape_random_seeds: int = Field(2, ge=0, le=20, description="Random configurations (within the limits) tried after the known seeds, per search.")
+    escape_handover_rad: float = Field(
+        0.02, gt=0, description="The escape hands back to tracking when every joint is this close (rad) to the escape solution."
     )
     collision_margin_m: float = Field(
         0.02, ge=0, description="Clearance (m) the arm capsules keep from the torso, head and left arm."
@@ -127,6 +159,8 @@ class IkResult:
     """Tool position (m, (3,)) at ``q`` in the base frame."""
     tool_rotation: np.ndarray
     """Tool rotation matrix (3, 3) at ``q`` in the base frame."""
+    escaping: bool = False
+    """This tick steered through joint space toward an escape solution (a dead end was left)."""
 
 
 class IkSolver:
@@ -145,6 +179,7 @@ class IkSolver:
             raise SolverError(f"config must be an IkConfig; got {type(self.config).__name__}")
         cfg = self.config
         n = model.nq
+        self._n = n
         posture = model.start_q if cfg.posture_q is None else finite_array("posture_q", cfg.posture_q, (n,))
         if np.any(posture < model.lower) or np.any(posture > model.upper):
             raise SolverError(f"posture_q must lie within the joint limits; got {list(posture)}")
@@ -182,6 +217,9 @@ class IkSolver:
         p[K.P_CLEAR_GAIN] = cfg.clearance_gain_per_s
         p[K.P_POSTURE_GAIN] = cfg.posture_gain_per_s
         p[K.P_NULL_SPEED] = cfg.null_speed_rad_s
+        p[K.P_SING_POSTURE] = cfg.singular_posture_weight
+        p[K.P_SING_POSTURE_ERR] = cfg.singular_posture_error_m
+        p[K.P_SING_POSTURE_MANIP] = cfg.manipulability_threshold
         self._params = p
         self._max_iter = cfg.max_iterations
         self._reach_pos = cfg.reach_position_m
@@ -196,16 +234,32 @@ class IkSolver:
         self._last_x = np.zeros(n)
         self._last_dt = 1.0
         self._bind_views()
+        self._escape = DeadEndEscape(self, IkSolver) if cfg.escape else None
         # warm up the compiled kernels (first call compiles or loads the cache)
         q0 = np.array(model.start_q)
         p0, R0 = model.fk(q0)
         self.solve(p0, R0, q0, 0.01)
+        K.joint_goal_step(
+            self._J_world, self._p_tool, self._p_rep, self._p_rwp, self._W, self._obstacles, self._params,
+            np.zeros(n), self._out_x, self._active, self._info,
+        )
         self.reset()
+        if self._escape is not None:
+            self._escape.clear_counts()
 
     def reset(self) -> None:
-        """Forget the last commanded step (e.g. when control restarts from a measured state)."""
+        """Forget the last commanded step and any stall or escape (e.g. when control restarts from a measured state)."""
         self._last_q = None
-        self._last_x = np.zeros(self.model.nq)
+        self._last_x = np.zeros(self._n)
+        if self._escape is not None:
+            self._escape.reset()
+
+    @property
+    def escape_counts(self) -> dict[str, int]:
+        """Since construction: stall ``searches`` begun, ``escapes`` started, ticks spent ``escape_ticks`` escaping."""
+        if self._escape is None:
+            return {"searches": 0, "escapes": 0, "escape_ticks": 0}
+        return self._escape.counts()
 
     # -- one tick -----------------------------------------------------------------------------
     def solve(self, target_position, target_rotation_matrix, q_previous, dt) -> IkResult:
@@ -233,6 +287,21 @@ class IkSolver:
         q_prev = W[K.W_Q_PREV]
         if self._eval_q is None or not (q_prev == self._eval_q).all():
             self._evaluate(q_prev)
+        escape = self._escape
+        if escape is not None and escape.escaping:
+            goal_x = escape.follow(target_p, target_R, q_prev, self._vel, dt)
+            if goal_x is not None:
+                result = self._steer(goal_x, target_p, target_R, dt)
+                escape.after_steer(result.q, dt)
+                return result
+        result = self._track(target_p, target_R, dt)
+        if escape is not None:
+            escape.after_track(result, q_prev, self._vel, dt, target_p, target_R)
+        return result
+
+    def _track(self, target_p, target_R, dt) -> IkResult:
+        """The tick's Gauss-Newton steps toward the tool goal (the workspace is prepared)."""
+        W = self._W
         params, info, active, out_x, obstacles = self._params, self._info, self._active, self._out_x, self._obstacles
         J_world, p_tool, R_tool, p_rep, p_rwp = self._J_world, self._p_tool, self._R_tool, self._p_rep, self._p_rwp
         relinearize = self.config.relinearize_step_rad
@@ -262,6 +331,29 @@ class IkSolver:
             clipped_joints = self._clipped_joints(active)
         if info[K.I_CLEARANCE] < 0.0 and info[K.I_CLEARANCE] < clearance_start - 1e-12:
             self._back_off(clearance_start, target_p, target_R)
+        return self._result(dt, steps, bound_active, clipped_joints, collision_active)
+
+    def _steer(self, goal_x, target_p, target_R, dt) -> IkResult:
+        """One escape tick: a joint-space step toward ``goal_x`` (rad) within every bound, then the errors there."""
+        W, info, active = self._W, self._info, self._active
+        K.joint_goal_step(
+            self._J_world, self._p_tool, self._p_rep, self._p_rwp, W, self._obstacles, self._params,
+            goal_x, self._out_x, active, info,
+        )
+        bound_active = info[K.I_BOUND_ACTIVE] > 0.0
+        collision_active = info[K.I_COLLISION_ACTIVE] > 0.0
+        self._evaluate(W[K.W_Q])
+        K.ik_iteration(
+            self._J_tool, self._J_world, self._p_tool, self._R_tool, self._p_rep, self._p_rwp,
+            target_p, target_R, W, self._obstacles, self._params, 0, self._out_x, active, info,
+        )
+        clipped = self._clipped_joints(active) if bound_active else ()
+        return self._result(dt, 1, bound_active, clipped, collision_active, escaping=True)
+
+    def _result(self, dt, steps, bound_active, clipped_joints, collision_active, escaping=False) -> IkResult:
+        """Remember the tick's step (acceleration penalty) and report ``W[W_Q]`` with the errors in ``info``."""
+        W, info = self._W, self._info
+        p_tool, R_tool = self._p_tool, self._R_tool
         q = W[K.W_Q].copy()
         self._last_q = q
         self._last_x = W[K.W_X].copy()
@@ -281,6 +373,7 @@ class IkSolver:
             iterations=steps,
             tool_position=p_tool.copy(),
             tool_rotation=R_tool.copy(),
+            escaping=escaping,
         )
 
     # -- internals ----------------------------------------------------------------------------

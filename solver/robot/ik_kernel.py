@@ -9,6 +9,10 @@ current iterate ``q_k = q_prev + x_k`` the cost is
   + w_acc |x - x_prev_tick|^2            joint acceleration (change of the last tick's step)
   + w_post |N (x - (q_rest - q_prev))|^2 posture, in the null space N of the weighted task Jacobian
                                          (and of the clearance rows in the comfort zone it pushes into)
+  + w_sp |x - x_null|^2                  the same posture wish in the full joint space, weighted only
+                                         near a singularity and while the goal is missed: at the
+                                         stretched elbow it keeps the arm on the posture's side of the
+                                         fold, so a hand coming back in finds the bent-elbow branch
   + w_clear sum (h_i (x - x_k) - (comfort - d_i))^2  over pairs in the comfort zone, h_i the
                                          null-space part of the clearance gradient: turn away early
 
@@ -52,7 +56,10 @@ P_NULL_SPEED = 20
 P_DT = 21  # set every tick
 P_FOREARM_LAST = 22  # chain index of the joint whose link carries the forearm capsule
 P_HAND_LAST = 23  # chain index of the joint whose link carries the hand capsule
-N_PARAMS = 24
+P_SING_POSTURE = 24
+P_SING_POSTURE_ERR = 25
+P_SING_POSTURE_MANIP = 26
+N_PARAMS = 27
 
 # layout of the ``info`` array
 I_POS_ERR = 0
@@ -195,6 +202,34 @@ def _null_projector(J, mu):
 
 
 @njit(cache=True)
+def _constraint_rows(J_world, p_tool, p_rep, p_rwp, W, obstacles, params, info):
+    """The step's rows ``A x >= b``: the box (position limits and velocity*dt), then the clearance rows.
+
+    Returns (A, b, clearance of each row (m; box rows 0), row count); the smallest clearance goes to info.
+    """
+    n = W.shape[1]
+    lo = W[W_LO]
+    hi = W[W_HI]
+    info[I_CLEARANCE] = np.inf
+    max_rows = 2 * n + 2 * obstacles.shape[0]
+    A = np.zeros((max_rows, n))
+    bvec = np.zeros(max_rows)
+    dvals = np.zeros(max_rows)
+    m = 0
+    for s in range(n):
+        A[m, s] = 1.0
+        bvec[m] = lo[s]
+        m += 1
+        A[m, s] = -1.0
+        bvec[m] = -hi[s]
+        m += 1
+    x_k = W[W_X]
+    m = _add_clearance_rows(p_rep, p_rwp, params[P_FOREARM_R], int(params[P_FOREARM_LAST]), obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
+    m = _add_clearance_rows(p_rwp, p_tool, params[P_HAND_R], int(params[P_HAND_LAST]), obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
+    return A, bvec, dvals, m
+
+
+@njit(cache=True)
 def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target_R, W, obstacles, params, do_step, out_x, active, info):
     """Errors at the iterate ``W[W_Q]`` (FK/Jacobians given) into ``info``, then maybe one QP step.
 
@@ -232,22 +267,7 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
             manip *= L[r, r]  # sqrt(det(J J^T)) = prod(diag(L))
     info[I_MANIP] = manip
     # --- clearance (always measured, rows only when stepping) ---
-    info[I_CLEARANCE] = np.inf
-    n_obs = obstacles.shape[0]
-    max_rows = 2 * n + 2 * n_obs
-    A = np.zeros((max_rows, n))
-    bvec = np.zeros(max_rows)
-    dvals = np.zeros(max_rows)
-    m = 0
-    for s in range(n):
-        A[m, s] = 1.0
-        bvec[m] = lo[s]
-        m += 1
-        A[m, s] = -1.0
-        bvec[m] = -hi[s]
-        m += 1
-    m = _add_clearance_rows(p_rep, p_rwp, params[P_FOREARM_R], int(params[P_FOREARM_LAST]), obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
-    m = _add_clearance_rows(p_rwp, p_tool, params[P_HAND_R], int(params[P_HAND_LAST]), obstacles, J_world, x_k, params, A, bvec, dvals, m, info)
+    A, bvec, dvals, m = _constraint_rows(J_world, p_tool, p_rep, p_rwp, W, obstacles, params, info)
     if do_step == 0 or (do_step == 1 and info[I_POS_ERR] <= params[P_CONV_POS] and rot_err <= params[P_CONV_ROT]):
         return -1.0
     info[I_BOUND_ACTIVE] = 0.0
@@ -266,9 +286,11 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
         enorm = params[P_MAX_TASK_STEP]
     mu = params[P_DAMP_MIN] + params[P_DAMP_ERR] * enorm * enorm
     th = params[P_MANIP_THRESHOLD]
+    w_sing = 0.0
     if manip < th:
         ratio = 1.0 - manip / th
-        mu += params[P_DAMP_SING] * ratio * ratio
+        w_sing = params[P_DAMP_SING] * ratio * ratio
+        mu += w_sing
     # --- the null-space step we would like (redundant DOF): posture, then clearance ---
     N = _null_projector(Jw, mu)  # symmetric
     dt = params[P_DT]
@@ -300,8 +322,17 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
     w_acc = params[P_W_ACC]
     H = mat_t_mul(Jw, Jw)
     target = ew + mat_vec(Jw, x_k)
-    c = -mat_t_vec(Jw, target) - mu * x_k - w_vel * x_null - w_acc * x_prev_tick
-    diag = mu + w_vel + w_acc
+    # near a singularity (and only while the goal is missed by more than a few mm) the posture wish
+    # also acts outside the null space: at the fold of a stretched elbow the task cannot tell the two
+    # branches apart, and this decides for the posture's side
+    fade = min(1.0, enorm / params[P_SING_POSTURE_ERR])
+    w_sp = 0.0
+    th_sp = params[P_SING_POSTURE_MANIP]
+    if manip < th_sp:
+        near = 1.0 - manip / th_sp
+        w_sp = params[P_DAMP_SING] * params[P_SING_POSTURE] * near * near * fade * fade
+    c = -mat_t_vec(Jw, target) - mu * x_k - (w_vel + w_sp) * x_null - w_acc * x_prev_tick
+    diag = mu + w_vel + w_acc + w_sp
     for s in range(n):
         H[s, s] += diag
     for s in range(n):
@@ -316,6 +347,42 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
         if active[i]:
             info[I_COLLISION_ACTIVE] = 1.0
     info[I_QP_ITER] = iters
+    moved = 0.0
+    for s in range(n):
+        q_new = min(max(W[W_Q_PREV, s] + out_x[s], W[W_LO_ABS, s]), W[W_HI_ABS, s])
+        x_new = q_new - W[W_Q_PREV, s]
+        moved = max(moved, abs(x_new - x_k[s]))
+        W[W_X, s] = x_new
+        W[W_Q, s] = q_new
+    return moved
+
+
+@njit(cache=True)
+def joint_goal_step(J_world, p_tool, p_rep, p_rwp, W, obstacles, params, goal_x, out_x, active, info):
+    """One step toward the joint step ``goal_x`` (rad) instead of the tool goal: the escape from a dead end.
+
+    Minimises |x - goal_x|^2 under the same rows as :func:`ik_iteration` (joint limits, the tick's
+    velocity bound, clearance from the body), so the arm moves through joint space within every
+    hard bound. Overwrites ``W[W_X]`` and ``W[W_Q]``; returns the largest joint change (rad).
+    """
+    n = W.shape[1]
+    A, bvec, dvals, m = _constraint_rows(J_world, p_tool, p_rep, p_rwp, W, obstacles, params, info)
+    H = np.zeros((n, n))
+    c = np.empty(n)
+    x_k = W[W_X]
+    for s in range(n):
+        H[s, s] = 1.0
+        c[s] = -goal_x[s]
+        out_x[s] = min(max(x_k[s], W[W_LO, s]), W[W_HI, s])
+    solve_qp_active_set(H, c, A, bvec, m, out_x, active, int(params[P_QP_ITER]))
+    info[I_BOUND_ACTIVE] = 0.0
+    info[I_COLLISION_ACTIVE] = 0.0
+    for i in range(2 * n):
+        if active[i]:
+            info[I_BOUND_ACTIVE] = 1.0
+    for i in range(2 * n, m):
+        if active[i]:
+            info[I_COLLISION_ACTIVE] = 1.0
     moved = 0.0
     for s in range(n):
         q_new = min(max(W[W_Q_PREV, s] + out_x[s], W[W_LO_ABS, s]), W[W_HI_ABS, s])
