@@ -34,7 +34,7 @@ class SafeTarget:
     """What the device gets this tick."""
 
     q: np.ndarray
-    """Joint targets (rad), shape (7,), within the position limits (or moving into them)."""
+    """Joint targets (rad), shape (n,), within the position limits (or moving into them)."""
     gripper: float
     """Gripper closure in [0, 1]."""
     held: bool
@@ -84,11 +84,10 @@ class SafetyFilter:
         self.last_rejection: str | None = None
         """Reason of the last rejection."""
 
-    @staticmethod
-    def _check_q(name: str, q) -> np.ndarray:
+    def _check_q(self, name: str, q) -> np.ndarray:
         arr = np.asarray(q, dtype=np.float64)
-        if arr.shape != (7,):
-            raise HuboError(f"{name} must have shape (7,) rad; got {arr.shape}")
+        if arr.shape != (self.limits.n,):
+            raise HuboError(f"{name} must have shape ({self.limits.n},) rad (the arm's {self.limits.n} joints); got {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise HuboError(f"{name} must be finite (no NaN or inf); got {arr.tolist()}")
         return arr

@@ -26,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     rig = rig_from_args(args)
     keys = RigKeys(rig.name)
     stop = stop_on_signals()
-    q = np.zeros(7)
+    q = np.zeros(7)  # the default arm's joint count (the bench's Hubo stand-in ignores the values)
     with ZenohTransport.from_rig(rig) as transport:
         pub = transport.declare_publisher(keys.robot_command, **vars(keys.delivery(keys.robot_command)))
 

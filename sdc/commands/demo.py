@@ -49,6 +49,13 @@ def _parse_trials(text: str, n: int) -> list[int]:
     return trials
 
 
+def _robot(args) -> str:
+    """The arm every child process drives (this process's selection, from --robot or the rig file)."""
+    from solver.robot.description import selected_robot
+
+    return selected_robot()
+
+
 def _run(args) -> int:
     from bus import RigKeys, load_rig_config
     from bus.rig_config import with_overrides
@@ -63,7 +70,7 @@ def _run(args) -> int:
     study.task(args.task)
     study.trial_setting(args.condition, 1)
     trials = _parse_trials(args.trials, study.model.trials_per_task)
-    port = ["--zenoh-port", str(args.zenoh_port)]
+    port = ["--zenoh-port", str(args.zenoh_port), "--robot", _robot(args)]
     from bus.process import stop_on_signals
 
     stop = stop_on_signals()
@@ -104,7 +111,7 @@ def _run_console(args) -> int:
     from sdc.supervisor import Supervisor
 
     config = console_config(args)
-    port = ["--zenoh-port", str(args.zenoh_port)]
+    port = ["--zenoh-port", str(args.zenoh_port), "--robot", _robot(args)]
     from bus.process import stop_on_signals
 
     stop = stop_on_signals()

@@ -117,7 +117,7 @@ def test_value_ranges_and_shapes_are_checked():
     with pytest.raises(WireError, match="gripper"):
         JointCommand(seq=1, t_ns=1, q=Q, gripper=1.5)
     with pytest.raises(WireError, match=r"shape \(7,\)"):
-        JointCommand(seq=1, t_ns=1, q=Q[:6])
+        JointCommand(seq=1, t_ns=1, q=Q[:5])  # 6 or 7 joints (issue 15); 5 is no arm's
     with pytest.raises(WireError, match="seq"):
         JointCommand(seq=-1, t_ns=1, q=Q)
     with pytest.raises(WireError, match="unit quaternion"):
@@ -214,7 +214,7 @@ def test_joint_command_encode_is_the_wire_form_and_refuses_what_the_constructor_
     assert JointCommand.encode(5, 7, q, 0.5) == JointCommand(seq=5, t_ns=7, q=q, gripper=0.5).to_bytes()
     assert JointCommand.from_bytes(JointCommand.encode(5, 7, q, 0.5)).seq == 5
     for seq, q_bad, gripper, match in [(1, np.full(7, np.nan), 0.0, "finite"), (1, q, 1.5, "gripper"),
-                                       (-1, q, 0.0, "seq"), (1, np.zeros(6), 0.0, "shape"), (1, q, float("nan"), "gripper")]:
+                                       (-1, q, 0.0, "seq"), (1, np.zeros(5), 0.0, "shape"), (1, q, float("nan"), "gripper")]:
         with pytest.raises(WireError, match=match):
             JointCommand.encode(seq, 1, q_bad, gripper)
 
@@ -282,3 +282,24 @@ def test_a_republished_hand_sample_is_marked_not_new_and_version_1_payloads_stil
         HandSample.from_bytes(v3)
     with pytest.raises(WireError, match="new must be a bool"):
         HandSample(seq=1, t_ns=1, valid=False, new=1)
+
+
+def test_six_joint_arm_round_trip():
+    """A 6-joint arm (the UR5) on the same wire: the payload's length says how many joints (issue 15)."""
+    q6 = np.array([0.1, -1.2, 1.8, -0.6, 1.3, 0.2])
+    command = JointCommand(seq=3, t_ns=4, q=q6, gripper=0.5)
+    data = command.to_bytes()
+    assert len(data) == 76 and JointCommand.encode(3, 4, q6, 0.5) == data
+    back = JointCommand.from_bytes(data)
+    np.testing.assert_array_equal(back.q, q6)
+    state = JointState(seq=5, t_ns=6, q=q6, dq=-q6, gripper=0.25, clipped=True, command_seq=3)
+    data = state.to_bytes()
+    assert len(data) == 134
+    back = JointState.from_bytes(data)
+    np.testing.assert_array_equal(back.q, q6)
+    np.testing.assert_array_equal(back.dq, -q6)
+    assert back.clipped and back.command_seq == 3 and back.gripper == 0.25
+    with pytest.raises(WireError, match=r"76 \(6 joints\) or 84 \(7 joints\)"):
+        JointCommand.from_bytes(command.to_bytes()[:-1])
+    with pytest.raises(WireError, match=r"dq must have shape \(6,\)"):
+        JointState(seq=5, t_ns=6, q=q6, dq=Q)

@@ -14,8 +14,8 @@ adapter, one request -> one reply, in order. Angles in rad, speeds in rad/s, gri
 1. On connect the client sends ``{"op": "hello", "protocol": "sdc-hubo", "version": 1, "joints":
    ["RSP", ..., "RWR"]}``; the server replies ``{"op": "hello", "ok": true, "version": 1}`` or
    ``{"op": "hello", "ok": false, "error": "..."}`` (e.g. joints it does not drive).
-2. ``{"op": "command", "seq": n, "q": [7 floats], "gripper": g}`` sets the joint references; the
-   server replies with the measured state ``{"op": "state", "t_ns": int, "q": [7], "dq": [7],
+2. ``{"op": "command", "seq": n, "q": [one float per joint], "gripper": g}`` sets the joint references; the
+   server replies with the measured state ``{"op": "state", "t_ns": int, "q": [...], "dq": [...],
    "gripper": g}``.
 3. ``{"op": "read"}`` asks for the state without commanding (the same ``state`` reply).
 4. A request it cannot honour gets ``{"op": "error", "error": "..."}``.
@@ -130,8 +130,8 @@ class RealHubo(HuboBackend):
         line, self._buffer = self._buffer.split(b"\n", 1)
         return line
 
-    @staticmethod
-    def _parse_state(reply: dict) -> DeviceState:
+    def _parse_state(self, reply: dict) -> DeviceState:
+        n = len(self.joint_names)
         if reply.get("op") != "state":
             raise DeviceError(f"expected a 'state' reply; got {reply.get('op')!r}")
         try:
@@ -139,7 +139,7 @@ class RealHubo(HuboBackend):
             dq = np.array(reply["dq"], dtype=np.float64)
             gripper = float(reply["gripper"])
         except (KeyError, TypeError, ValueError) as exc:
-            raise DeviceError(f"malformed 'state' reply ({exc}); needs q (7), dq (7), gripper") from None
-        if q.shape != (7,) or dq.shape != (7,) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) and math.isfinite(gripper)):
-            raise DeviceError(f"'state' reply needs finite q (7,), dq (7,) and gripper; got shapes {q.shape}, {dq.shape}")
+            raise DeviceError(f"malformed 'state' reply ({exc}); needs q ({n}), dq ({n}), gripper") from None
+        if q.shape != (n,) or dq.shape != (n,) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) and math.isfinite(gripper)):
+            raise DeviceError(f"'state' reply needs finite q ({n},), dq ({n},) and gripper; got shapes {q.shape}, {dq.shape}")
         return DeviceState(q=q, dq=dq, gripper=float(np.clip(gripper, 0.0, 1.0)))

@@ -41,7 +41,7 @@ class SimHubo(HuboBackend):
         self.gripper_rate = float(gripper_rate)
         self._clock = clock
         self._q = limits.clamp(np.array(initial_q, dtype=np.float64))
-        self._dq = np.zeros(7)
+        self._dq = np.zeros(limits.n)
         self._target = self._q.copy()
         self._gripper = 0.0
         self._gripper_target = 0.0
