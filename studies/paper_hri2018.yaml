@@ -18,6 +18,12 @@ sdc: {n_particles: 30, a: 0.01, v_max_m: 0.01, weight_ratios: [1, 1, 1]}
 svf: {k_b: 0.2, error_saturation_m: 0.01}
 measures: {e_max: 20}
 
+# Other arms: the study frame moved into each arm's base frame (x forward, y left, z up; m), so the
+# tasks sit in front of the arm at a height it reaches with clearance (checked when the study loads).
+placements:
+  panda: {translation_m: [0.05, 0.22, 0.45]}   # the workspace centre ~0.5 m ahead, 0.2-0.45 m above the base
+  ur5: {translation_m: [0.05, 0.22, 0.30]}     # ~0.5 m ahead, 0.1-0.3 m above the base
+
 tasks:
   toy_on_peg:
     title: Toy on peg

@@ -1,7 +1,7 @@
 """The study file's schema (pydantic): tasks, segments, conditions and their schedules, limits, measures.
 
-Positions are metres in the robot's task frame (the torso frame of the DRC-Hubo+ right arm: x forward,
-y left, z up); rotations are rotation vectors (rad) relative to the task's reference orientation (the
+Positions are metres in the study frame (the torso frame of the DRC-Hubo+ right arm: x forward,
+y left, z up; ``placements`` moves them into another arm's base frame); rotations are rotation vectors (rad) relative to the task's reference orientation (the
 robot's initial tool orientation), so ``[0, 0, 0]`` keeps it. Every field says its unit.
 """
 
@@ -183,6 +183,12 @@ class QuestionnaireModel(_Strict):
     items: list[QuestionnaireItem] = Field(min_length=1)
 
 
+class PlacementModel(_Strict):
+    """Where the study's tasks go for one arm: the study frame (the DRC-Hubo+ torso frame) moved into its base frame."""
+
+    translation_m: Vec3 = Field(description="added to every position of the study (m, the arm's base frame axes)")
+
+
 class StudyModel(_Strict):
     """A whole study definition."""
 
@@ -201,6 +207,9 @@ class StudyModel(_Strict):
     tasks: dict[str, TaskModel] = Field(min_length=1)
     conditions: dict[str, ConditionModel] = Field(min_length=1)
     questionnaire: QuestionnaireModel | None = None
+    placements: dict[str, PlacementModel] = Field(
+        default={}, description="per arm (robot description name): where the tasks go in its base frame; none = the study frame"
+    )
 
     @model_validator(mode="after")
     def _schedules_fit(self):

@@ -24,8 +24,12 @@ def known_studies() -> list[str]:
     return sorted(p.stem for p in STUDIES_DIR.glob("*.yaml"))
 
 
-def load_study(name_or_path: str | Path = DEFAULT_STUDY) -> "Study":
-    """Load and validate a study by name (a file in ``studies/``) or by path."""
+def load_study(name_or_path: str | Path = DEFAULT_STUDY, robot: str | Path | None = None, *, check_reach: bool = True) -> "Study":
+    """Load and validate a study by name (a file in ``studies/``) or by path, placed on ``robot``.
+
+    ``robot``: a robot description name or file (None: the process's selected arm, the DRC-Hubo+ by
+    default). The study's placement for that arm is applied, and (``check_reach``) every key pose is
+    checked reachable with clearance by the arm's IK: a StudyError names the first that is not."""
     path = Path(name_or_path)
     if path.suffix not in (".yaml", ".yml"):
         path = STUDIES_DIR / f"{name_or_path}.yaml"
@@ -45,15 +49,25 @@ def load_study(name_or_path: str | Path = DEFAULT_STUDY) -> "Study":
             where = ".".join(str(p) for p in err["loc"]) or "(top level)"
             lines.append(f"  {where}: {err['msg']}")
         raise StudyError("\n".join(lines)) from None
-    return Study(model, path)
+    from solver.robot import load_arm_model
+    from studies.placement import check_reachable, place
+
+    arm = load_arm_model(robot)
+    study = Study(place(model, arm.name), path, robot=arm.name)
+    if check_reach:
+        check_reachable(study, arm)
+    return study
 
 
 class Study:
     """A validated study with helpers that build the solver's objects from it."""
 
-    def __init__(self, model: StudyModel, path: Path) -> None:
+    def __init__(self, model: StudyModel, path: Path, robot: str = "hubo") -> None:
         self.model = model
+        """The study, its positions in ``robot``'s base frame (placed, see :mod:`studies.placement`)."""
         self.path = path
+        self.robot = robot
+        """The arm (robot description name) the study is placed on."""
         self.metric = Metric6D(model.length_per_radian_m)
 
     @property

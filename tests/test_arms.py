@@ -135,3 +135,58 @@ def test_robot_info_json_per_arm():
         assert info["robot"] == robot
         assert {"urdf", "joints", "tool_frame", "base_frame", "start_q_rad", "self_collision", "finger_joints"} <= set(info)
         assert len(info["joints"]) == info["nq"] == load_arm_model(robot).nq
+
+
+@pytest.mark.parametrize("robot", ARMS)
+def test_study_is_placed_on_each_arm_and_reachable(robot):
+    """The paper's study loads on every arm (its key poses reached with clearance); the Hubo's numbers are the file's."""
+    from studies import load_study
+
+    hubo = load_study(robot="hubo")
+    placed = load_study(robot=robot)
+    assert placed.robot == robot
+    shift = np.zeros(3) if robot == "hubo" else np.array(placed.model.placements[robot].translation_m)
+    for task in hubo.task_names:
+        np.testing.assert_allclose(placed.start_pose(task)[:3], hubo.start_pose(task)[:3] + shift)
+        np.testing.assert_allclose(placed.start_pose(task)[3:], hubo.start_pose(task)[3:])
+    assert hubo.start_pose("toy_on_peg").tolist() == [0.40, -0.22, -0.05, 0, 0, 0]  # the file's own numbers
+    pour = placed.task("pouring").segments[2].waypoints[0]
+    assert pour[3:] == (1.75, 0.0, 0.0)  # rotations are relative to the arm's own start orientation: unchanged
+
+
+@ERD
+def test_unreachable_placement_names_the_pose(tmp_path):
+    from studies import StudyError, load_study
+    from studies.study import STUDIES_DIR
+
+    text = (STUDIES_DIR / "paper_hri2018.yaml").read_text()
+    far = tmp_path / "far.yaml"
+    far.write_text(text.replace("panda: {translation_m: [0.05, 0.22, 0.45]}", "panda: {translation_m: [0.45, 0.22, 0.45]}"))
+    with pytest.raises(StudyError, match=r"far.yaml on robot 'panda': task 'toy_on_peg' .* out of the arm's reach"):
+        load_study(far, robot="panda")
+    near = tmp_path / "near.yaml"  # the tasks pulled into the Panda's base column
+    near.write_text(text.replace("panda: {translation_m: [0.05, 0.22, 0.45]}", "panda: {translation_m: [-0.30, 0.22, 0.30]}"))
+    with pytest.raises(StudyError, match=r"near.yaml on robot 'panda': task 'toy_on_peg' .*(reach|from the robot's body)"):
+        load_study(near, robot="panda")
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+@pytest.mark.parametrize("robot", ARMS)
+def test_simulate_completes_every_task_and_condition(robot):
+    """``sdc simulate`` on each arm: every task in every condition (its second, assisted, trial) completes."""
+    from simulation import simulate_trial
+    from solver.robot.description import select_robot, selected_robot
+    from studies import load_study
+
+    before = selected_robot()
+    try:
+        select_robot(robot)
+        study = load_study()
+        for task in study.task_names:
+            for condition in study.condition_names:
+                s = simulate_trial(task, condition, 2, 1, study=study)
+                assert s.segments_completed == s.segments_total, (robot, task, condition)
+                assert s.min_joint_limit_margin_rad >= 0.0 and s.max_joint_speed_rad_s <= 1.5 + 1e-9
+    finally:
+        select_robot(before)
