@@ -52,3 +52,48 @@ class Recorder:
     def snapshot(self) -> list[tuple]:
         with self._lock:
             return list(self.calls)
+
+
+class LineReader:
+    """Collects a text stream's lines on a thread, so a wait for a line can time out (a bare
+    ``readline()`` on a child's pipe blocks forever when the child hangs without printing)."""
+
+    def __init__(self, stream) -> None:
+        self.lines: list[str] = []
+        self.ended = False
+        self._cond = threading.Condition()
+        self._thread = threading.Thread(target=self._read, args=(stream,), daemon=True)
+        self._thread.start()
+
+    def _read(self, stream) -> None:
+        try:
+            for line in stream:
+                with self._cond:
+                    self.lines.append(line)
+                    self._cond.notify_all()
+        finally:
+            with self._cond:
+                self.ended = True
+                self._cond.notify_all()
+
+    def wait_for(self, needle: str, timeout_s: float) -> str | None:
+        """The first line containing ``needle`` ("" matches any line), waiting up to ``timeout_s`` (s);
+        None when the stream ended or the time ran out without one."""
+        deadline = time.monotonic() + timeout_s
+        with self._cond:
+            while True:
+                for line in self.lines:
+                    if needle in line:
+                        return line
+                remaining = deadline - time.monotonic()
+                if self.ended or remaining <= 0:
+                    return None
+                self._cond.wait(remaining)
+
+    def count(self, needle: str) -> int:
+        with self._cond:
+            return sum(needle in line for line in self.lines)
+
+    def text(self) -> str:
+        with self._cond:
+            return "".join(self.lines)

@@ -13,6 +13,7 @@ import urllib.request
 import pytest
 
 from console_helpers import free_port
+from helpers import LineReader
 
 pytestmark = pytest.mark.integration  # a real `sdc console` process
 
@@ -24,15 +25,10 @@ def _console(tmp_path, *args):
 
 
 def _wait_line(process, needle: str, timeout_s: float = 60.0) -> list[str]:
-    lines, deadline = [], time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        line = process.stderr.readline()
-        if not line and process.poll() is not None:
-            break
-        lines.append(line)
-        if needle in line:
-            return lines
-    raise AssertionError(f"{needle!r} not printed:\n{''.join(lines)}")
+    reader = LineReader(process.stderr)
+    if reader.wait_for(needle, timeout_s) is None:
+        raise AssertionError(f"{needle!r} not printed within {timeout_s} s:\n{reader.text()}")
+    return list(reader.lines)
 
 
 def test_console_serves_warns_and_stops(tmp_path):
@@ -47,7 +43,13 @@ def test_console_serves_warns_and_stops(tmp_path):
             assert response.status == 200
     finally:
         process.send_signal(signal.SIGTERM)
-        assert process.wait(30) == 0
+        try:
+            code = process.wait(30)
+        finally:
+            if process.poll() is None:
+                process.kill()
+                process.wait(10)
+        assert code == 0
     assert (tmp_path / "s" / "session.sqlite3").is_file()
 
 

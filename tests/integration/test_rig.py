@@ -23,7 +23,7 @@ from bus.zenoh_transport import ZenohTransport
 from sdc.supervisor import Supervisor
 from solver.robot import load_arm_model
 
-from helpers import free_port
+from helpers import LineReader, free_port
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -220,20 +220,48 @@ def test_malformed_nan_and_oversized_payloads_on_every_key_are_rejected_and_no_p
     _reset(bus, "toy_on_peg")
 
 
-def test_sdc_demo_leaves_nothing_running_after_ctrl_c():
+def _pids_on(zenoh_port: int) -> list[str]:
+    return subprocess.run(["pgrep", "-f", f"zenoh-port {zenoh_port}"], capture_output=True, text=True).stdout.split()
+
+
+def test_sdc_demo_leaves_nothing_running_after_ctrl_c(tmp_path):
+    # The main job (console mode) on its own free ports and a temporary data directory, never 8080 or
+    # the checkout's data/demo-session; whatever happens, nothing it started survives the test.
+    port, console_port = free_port(), free_port(pair=True)
+    data = tmp_path / "demo-session"
+    demo = subprocess.Popen([sys.executable, "-m", "sdc", "demo", "--zenoh-port", str(port), "--port", str(console_port),
+                             "--data", str(data), "--speech", "off"],
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    err = LineReader(demo.stderr)
+    try:
+        assert err.wait_for("sdc demo: ready", 120), err.text()
+        assert err.count(": ready (") == 3, err.text()
+        assert len(_pids_on(port)) >= 3
+        assert (data / "session.sqlite3").is_file()
+        demo.send_signal(signal.SIGINT)
+        assert demo.wait(20) == 0
+        time.sleep(0.5)
+        left = _pids_on(port)
+        assert left == [], f"still running: {left}"
+    finally:
+        if demo.poll() is None:
+            demo.kill()
+            demo.wait(10)
+        for pid in _pids_on(port):
+            os.kill(int(pid), signal.SIGKILL)
+
+
+def test_sdc_demo_headless_runs_the_chosen_trials_and_prints_them():
     port = free_port()
-    demo = subprocess.Popen([sys.executable, "-m", "sdc", "demo", "--zenoh-port", str(port), "--trials", "1"],
-                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    lines: list[str] = []
-    threading.Thread(target=lambda: lines.extend(demo.stderr), daemon=True).start()
-    deadline = time.monotonic() + 60
-    while sum(": ready (" in line for line in lines) < 3 and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert sum(": ready (" in line for line in lines) == 3, lines
-    children = subprocess.run(["pgrep", "-f", f"zenoh-port {port}"], capture_output=True, text=True).stdout.split()
-    assert len(children) >= 3
-    demo.send_signal(signal.SIGINT)
-    assert demo.wait(20) == 0
-    time.sleep(0.5)
-    left = subprocess.run(["pgrep", "-f", f"zenoh-port {port}"], capture_output=True, text=True).stdout.split()
-    assert left == [], f"still running: {left}"
+    done = subprocess.run([sys.executable, "-m", "sdc", "demo", "--headless", "--task", "toy_on_peg", "--condition", "sdc",
+                           "--trials", "2", "--seed", "3", "--zenoh-port", str(port)],
+                          stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=240)
+    try:
+        assert done.returncode == 0, done.stderr[-3000:]
+        trials = [line for line in done.stdout.splitlines() if line.startswith("toy_on_peg trial")]
+        assert trials == ["toy_on_peg trial 2 (sdc: sdc {'w1': 0.1})"], done.stdout  # --trials honoured
+        assert "  -> completed in" in done.stdout, done.stdout
+        assert done.stdout.count("segment.complete") == 3, done.stdout  # toy_on_peg's three segments
+    finally:
+        for pid in _pids_on(port):
+            os.kill(int(pid), signal.SIGKILL)

@@ -13,6 +13,8 @@ from mcap.reader import NonSeekingReader
 from server import FakeClock, Session, TrialState, read_trial_log
 from server_helpers import study_file
 
+from helpers import LineReader
+
 pytestmark = pytest.mark.integration  # a real child process, killed with SIGKILL
 
 CHILD = Path(__file__).with_name("server_crash_child.py")
@@ -21,11 +23,11 @@ CHILD = Path(__file__).with_name("server_crash_child.py")
 def _run_child_and_kill(session_dir: Path, study: Path, run_for_s: float) -> tuple[str, int]:
     proc = subprocess.Popen([sys.executable, str(CHILD), str(session_dir), str(study)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    out, err = LineReader(proc.stdout), LineReader(proc.stderr)
     try:
-        line = proc.stdout.readline()
-        if not line.startswith("RUNNING"):
-            proc.kill()
-            pytest.fail(f"child did not start: {line!r} {proc.stderr.read()}")
+        line = out.wait_for("", 60.0)
+        if line is None or not line.startswith("RUNNING"):
+            pytest.fail(f"child did not start within 60 s: {line!r} {err.text()}")
         time.sleep(run_for_s)
         killed_at = time.monotonic_ns()
         os.kill(proc.pid, signal.SIGKILL)
@@ -33,8 +35,7 @@ def _run_child_and_kill(session_dir: Path, study: Path, run_for_s: float) -> tup
     finally:
         if proc.poll() is None:
             proc.kill()
-        proc.stdout.close()
-        proc.stderr.close()
+            proc.wait(timeout=10)
     assert proc.returncode == -signal.SIGKILL
     return line, killed_at
 
