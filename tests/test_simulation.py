@@ -14,12 +14,14 @@ KEYS = {"completion_time_s", "segments_completed", "segments_total", "edge_hits"
 
 @pytest.mark.slow
 @pytest.mark.parametrize("task", ["toy_on_peg", "pouring", "stirring"])
-def test_section_3_2_sdc_never_overshoots_a_segment_goal_by_more_than_1_cm(task):
+def test_section_3_2_sdc_never_overshoots_a_segment_goal(task):
+    # Measured: at most 2.8e-17 m (pouring), 0 on stirring: rounding of the goal-plane distance, not
+    # motion. 1 nm leaves room for rounding and none for a real overshoot (the old 1 cm hid any).
     for condition, trials in (("sdc", (2, 3, 4, 5)), ("overhelp", (2,))):
         for trial in trials:
             for seed in range(4):
                 s = simulate_trial(task, condition, trial, seed, arm=False)
-                assert s.max_overshoot_m <= 0.01, (task, condition, trial, seed, s)
+                assert s.max_overshoot_m <= 1e-9, (task, condition, trial, seed, s)
                 assert s.completed, (task, condition, trial, seed, s)
 
 

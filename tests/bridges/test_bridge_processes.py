@@ -10,7 +10,7 @@ import pytest
 from bridge_helpers import ProcessPool, Recorder, free_port, wait_until
 
 from bus import Event, HandSample, HoldReason, JointCommand, JointState, LivelinessMonitor, RigKeys, ZenohSettings, now_ns
-from bus.rig_config import LivelinessSettings
+from bus.rig_config import LivelinessSettings, load_rig_config
 from bus.zenoh_transport import ZenohTransport
 
 pytestmark = pytest.mark.integration  # real `sdc` processes over real Zenoh
@@ -147,7 +147,10 @@ def test_mocap_mock_publishes_valid_samples_at_100_hz(pool, port):
     assert [s.seq for s in got] == list(range(got[0].seq, got[0].seq + len(got)))
 
 
-def test_unreachable_vicon_is_reported_within_5_s_and_the_process_keeps_running(pool, port):
+def test_unreachable_vicon_is_reported_after_3_s_and_the_process_keeps_running(pool, port):
+    # The README's promise: reported after mocap.connect_report_s (3 s by default) without an answer.
+    report_s = load_rig_config().mocap.connect_report_s
+    assert report_s == 3.0
     closed = free_port()  # nothing listens there
     proc = pool.start("mocap", "--backend", "vicon", "--host", f"127.0.0.1:{closed}", *_bus_args(port))
     with _session(port) as bus:
@@ -157,11 +160,14 @@ def test_unreachable_vicon_is_reported_within_5_s_and_the_process_keeps_running(
         monitor = LivelinessMonitor(bus, KEYS)
         proc.wait_ready()
         ready = time.monotonic()
-        assert wait_until(lambda: _events(events, "mocap.unreachable"), 5.0)
+        assert wait_until(lambda: _events(events, "mocap.unreachable"), report_s + 1.0)
         waited = time.monotonic() - ready
         event = _events(events, "mocap.unreachable")[0]
         assert event.level == "error" and event.detail["host"] == f"127.0.0.1:{closed}"
-        assert waited < 5.0
+        # the process's own clock: reported at report_s (measured 3.03 s), a poll period or a loaded
+        # tick late at most; seen here within report_s (+1 s for the bus and a loaded machine)
+        assert report_s <= event.detail["waited_s"] < report_s + 0.25, event.detail
+        assert waited < report_s + 1.0
         assert ("mocap", "hand") in monitor.alive and proc.alive
         n = len(samples.snapshot())
         assert wait_until(lambda: len(samples.snapshot()) > n + 20, 2.0)  # still publishing, invalid
