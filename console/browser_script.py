@@ -28,11 +28,21 @@ def run_script(client, source: str) -> bool:
 
 
 def speech_script(text: str) -> str:
-    """JavaScript that speaks ``text`` with the browser's speech synthesis (and records it for tests)."""
+    """JavaScript that speaks ``text`` with the browser's speech synthesis.
+
+    ``window.__sdcSpoken`` lists what was handed to ``speechSynthesis.speak`` (appended only after
+    ``speak`` returned); a browser without speech synthesis, a ``speak`` that throws or an utterance
+    that fails (its ``error`` event; "interrupted"/"canceled" by the next number are not failures)
+    is listed in ``window.__sdcSpeechErrors`` and logged to the browser console, never swallowed.
+    """
     literal = json.dumps(str(text)[:200])
     return (
-        "(function(){var t=" + literal + ";"
-        "window.__sdcSpoken=(window.__sdcSpoken||[]).concat([t]);"
-        "try{if(window.speechSynthesis){window.speechSynthesis.cancel();"
-        "var u=new SpeechSynthesisUtterance(t);u.rate=1.0;window.speechSynthesis.speak(u);}}catch(e){}})();"
+        "(function(){var t=" + literal + ",s=window.speechSynthesis;"
+        "function fail(e){window.__sdcSpeechErrors=(window.__sdcSpeechErrors||[]).concat([t+': '+e]);"
+        "console.warn('sdc speech: '+t+': '+e);}"
+        "if(!s||typeof SpeechSynthesisUtterance==='undefined'){fail('this browser has no speech synthesis');return;}"
+        "try{s.cancel();var u=new SpeechSynthesisUtterance(t);u.rate=1.0;"
+        "u.onerror=function(ev){var e=ev&&ev.error||'error';if(e!=='interrupted'&&e!=='canceled'){fail(e);}};"
+        "s.speak(u);window.__sdcSpoken=(window.__sdcSpoken||[]).concat([t]);"
+        "}catch(e){fail(String(e));}})();"
     )

@@ -79,6 +79,18 @@ class Speaker:
             self._warned = True
             log.warning("%s (the countdown is still shown)", message)
 
+    def wait(self, timeout_s: float = 10.0) -> bool:
+        """Wait up to ``timeout_s`` (s) until the phrase espeak-ng is saying has ended; True if it has."""
+        with self._lock:
+            process = self._process
+        if process is None:
+            return True
+        try:
+            process.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            return False
+        return True
+
     def close(self) -> None:
         with self._lock:
             if self._process is not None and self._process.poll() is None:

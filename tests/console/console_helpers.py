@@ -102,8 +102,55 @@ class DemoProcess:
 
 # -- the console page ----------------------------------------------------------------------------------
 
-def open_console(browser, url: str):
+class SceneRecorder:
+    """What the console's viser server tells a page's 3D scene: every ``SetPositionMessage`` and
+    ``SetOrientationMessage`` (node name, value) the browser receives on its websocket, decoded from
+    viser 1.x's wire format (16-byte header, zstd-compressed msgpack ``{"messages": [...]}``)."""
+
+    KINDS = {"SetPositionMessage": "position", "SetOrientationMessage": "wxyz"}
+
+    def __init__(self) -> None:
+        self.updates: list[tuple[str, str, tuple]] = []
+        """(message type, node name, value) in arrival order."""
+        self.undecodable = 0
+
+    def attach(self, page) -> None:
+        page.on("websocket", lambda ws: ws.on("framereceived", self._frame))
+
+    def _frame(self, payload) -> None:
+        import msgspec
+        import zstandard
+
+        if not isinstance(payload, (bytes, bytearray)) or len(payload) < 16:
+            return
+        size, compressed = int.from_bytes(payload[:8], "little"), int.from_bytes(payload[8:16], "little")
+        try:
+            inner = zstandard.ZstdDecompressor().decompress(bytes(payload[16:16 + compressed]), max_output_size=size)
+            messages = msgspec.msgpack.decode(inner)["messages"]
+        except Exception:  # noqa: BLE001 - counted: a test asserts it stays 0
+            self.undecodable += 1
+            return
+        for m in messages:
+            field = self.KINDS.get(m.get("type"))
+            if field is not None and field in m:
+                self.updates.append((m["type"], m["name"], tuple(round(float(x), 6) for x in m[field])))
+
+    def mark(self) -> int:
+        return len(self.updates)
+
+    def values_since(self, mark: int, prefix: str) -> dict[str, set[tuple]]:
+        """Distinct values each node under ``prefix`` was set to after ``mark``."""
+        out: dict[str, set[tuple]] = {}
+        for kind, name, value in self.updates[mark:]:
+            if name.startswith(prefix):
+                out.setdefault(f"{name} {self.KINDS[kind]}", set()).add(value)
+        return out
+
+
+def open_console(browser, url: str, scene: SceneRecorder | None = None):
     page = browser.new_page(viewport={"width": 1100, "height": 700}, accept_downloads=True)
+    if scene is not None:
+        scene.attach(page)
     page.goto(url)
     page.wait_for_selector("#sdc-console-display", timeout=90_000)
     return page

@@ -9,10 +9,16 @@ import zipfile
 
 import pytest
 
-from console_helpers import (skip_without_chromium, DemoProcess, button, press, canvas_variance, field, launch_chromium,
+from console_helpers import (skip_without_chromium, DemoProcess, SceneRecorder, button, press, canvas_variance, field, launch_chromium,
                              open_console, tab, wait_for_attribute)
 
 pytestmark = [pytest.mark.browser, pytest.mark.integration, pytest.mark.slow, skip_without_chromium]
+
+
+SPEECH_SPY = """(() => { window.__speakCalls = [];
+    const synth = window.speechSynthesis, speak = synth.speak.bind(synth);
+    synth.speak = (utterance) => { window.__speakCalls.push(utterance.text); return speak(utterance); }; })()"""
+"""Installed before the participant view loads: records every utterance handed to speechSynthesis.speak."""
 
 
 @pytest.fixture(scope="module")
@@ -34,8 +40,10 @@ def browser():
 
 
 def test_register_run_trial_export_and_scene(demo, browser, tmp_path):
-    page = open_console(browser, demo.url)
+    scene = SceneRecorder()
+    page = open_console(browser, demo.url, scene)
     viewer = browser.new_page(viewport={"width": 900, "height": 700})
+    viewer.add_init_script(SPEECH_SPY)
     viewer.goto(demo.participant_url)
     viewer.wait_for_selector("#sdc-participant-display", timeout=90_000)
     viewer.mouse.click(450, 350)  # one click lets the page speak
@@ -65,7 +73,13 @@ def test_register_run_trial_export_and_scene(demo, browser, tmp_path):
     press(page.get_by_role("button", name="Start trial 1 of"))
     wait_for_attribute(page, "#sdc-console-display", "data-phase", "countdown", 30)
     wait_for_attribute(page, "#sdc-console-display", "data-phase", "running", 10)
+    running = scene.mark()
     page.wait_for_timeout(1500)
+    # The 3D scene follows the trial: the arm's links and the hand's frame are moved, not just drawn.
+    moved = scene.values_since(running, "/robot/")
+    assert sum(len(v) >= 3 for v in moved.values()) >= 3, moved.keys()
+    assert len(scene.values_since(running, "/solver/hand").get("/solver/hand position", ())) >= 3
+    assert scene.undecodable == 0
     variance = canvas_variance(page)
     page.screenshot(path=str(tmp_path / "console.png"))
     assert variance > 50.0, f"the 3D scene looks blank (grey variance {variance:.1f})"
@@ -73,8 +87,10 @@ def test_register_run_trial_export_and_scene(demo, browser, tmp_path):
     wait_for_attribute(page, trial_row, "data-state", "completed", 90)
     row = page.locator(trial_row)
     assert "✔" in row.inner_text()
-    spoken = viewer.evaluate("window.__sdcSpoken || []")
+    # Spoken for real: what reached speechSynthesis.speak (the spy), not what the app says it did.
+    spoken = viewer.evaluate("window.__speakCalls || []")
     assert ["5", "4", "3", "2", "1", "Go"] == spoken[-6:], spoken
+    assert spoken == viewer.evaluate("window.__sdcSpoken || []")
 
     # Health shows the three rig processes alive.
     tab(page, "Health")

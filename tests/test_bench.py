@@ -1,0 +1,56 @@
+"""`sdc bench`'s sdc and ik sections through the command line, with --quick: the README's --json contract,
+the repetitions --quick promises, and the IK tracking numbers (deterministic, so bounded tightly; the
+times are only checked to be times: speed targets are measured by the bench, never asserted)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from sdc.cli import main
+from solver.robot import load_arm_model
+
+
+def _times_ok(median, p99, *more) -> bool:
+    values = (median, p99, *more)
+    return all(math.isfinite(v) for v in values) and 0 < median <= p99 and all(p99 <= m for m in more)
+
+
+@pytest.mark.slow
+def test_bench_sdc_and_ik_quick_json(capsys):
+    assert main(["bench", "--json", "--only", "sdc", "--only", "ik", "--quick"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data) == {"sdc", "ik"}  # --only honoured: no pipeline section
+
+    rows = data["sdc"]
+    assert [r["n_particles"] for r in rows] == [30, 100, 300, 1000]
+    assert [r["updates"] for r in rows] == [500, 500, 200, 200]  # --quick's repetitions
+    for r in rows:
+        assert {"n_particles", "median_us", "p99_us", "reference_median_us"} <= set(r)
+        assert _times_ok(r["median_us"], r["p99_us"]) and r["reference_median_us"] > 0, r
+
+    ik = data["ik"]
+    assert {"median_us", "p99_us", "max_us", "solves", "rate_hz", "stirring", "pouring"} <= set(ik)
+    assert _times_ok(ik["median_us"], ik["p99_us"], ik["max_us"]), ik
+    assert ik["rate_hz"] == 100.0
+    # --quick: one stirring lap (4 s at 100 Hz, both ends) and one pour (out and back, 2 s each, 1 s holds)
+    assert (ik["stirring"]["ticks"], ik["pouring"]["ticks"], ik["solves"]) == (401, 602, 1003)
+    velocity_limit = float(np.max(load_arm_model().velocity_limit))
+    for name in ("stirring", "pouring"):
+        r = ik[name]
+        # measured: <= 9.2e-6 m and 9.9e-5 rad, both paths inside the workspace
+        assert r["max_position_error_m"] < 5e-5 and r["max_rotation_error_rad"] < 5e-4, (name, r)
+        assert r["unreached_ticks"] == 0 and r["min_clearance_m"] > 0.0, (name, r)
+        assert r["max_joint_speed_rad_s"] <= velocity_limit + 1e-9, (name, r)
+    assert ik["max_position_error_m"] == max(ik["stirring"]["max_position_error_m"], ik["pouring"]["max_position_error_m"])
+
+
+def test_bench_text_output_and_unknown_section(capsys):
+    assert main(["bench", "--only", "ik", "--quick"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("== ik\nIK solve: median ") and "stirring" in out and "pouring" in out
+    assert main(["bench", "--only", "gpu"]) == 2
+    assert "sdc bench: error: unknown bench section 'gpu'; known: ik, pipeline, sdc" in capsys.readouterr().err
