@@ -37,7 +37,8 @@ def test_bench_sdc_and_ik_quick_json(capsys):
     assert _times_ok(ik["median_us"], ik["p99_us"], ik["max_us"]), ik
     assert ik["rate_hz"] == 100.0
     # --quick: one stirring lap (4 s at 100 Hz, both ends) and one pour (out and back, 2 s each, 1 s holds)
-    assert (ik["stirring"]["ticks"], ik["pouring"]["ticks"], ik["solves"]) == (401, 602, 1003)
+    assert (ik["stirring"]["ticks"], ik["pouring"]["ticks"]) == (401, 602)
+    assert ik["solves"] == sum(v["ticks"] for v in ik.values() if isinstance(v, dict))  # every path's solves timed
     velocity_limit = float(np.max(load_arm_model().velocity_limit))
     for name in ("stirring", "pouring"):
         r = ik[name]
