@@ -10,6 +10,7 @@ robot/state            :class:`bus.wire.JointState`  latest-wins (DROP, express,
 solver/state           :class:`bus.wire.SolverState` latest-wins (DROP)
 trial/control          :class:`bus.wire.TrialControl` (JSON) reliable (BLOCK, data-high)
 events                 :class:`bus.wire.Event` (JSON)  reliable (BLOCK, data-high)
+clock/ping, clock/pong  JSON of :mod:`bus.clock_sync`  latest-wins (clock offsets and latency)
 alive/<role>/<name>    liveliness token (no payload)
 =====================  ===========================  =====================================
 
@@ -114,6 +115,10 @@ class RigKeys:
         """Trial control from the server/console (TrialControl JSON)."""
         self.events: str = self.key("events")
         """Events from every process (Event JSON): holds, rejections, lost peers, trial events."""
+        self.clock_ping: str = self.key("clock/ping")
+        """Clock pings (:class:`bus.clock_sync.ClockProbe`): every rig process answers on ``clock_pong``."""
+        self.clock_pong: str = self.key("clock/pong")
+        """Clock answers (:class:`bus.clock_sync.ClockResponder`)."""
         self.alive_prefix: str = self.key("alive")
         """Prefix of the liveliness tokens; watch ``alive_all`` to see every process."""
         self.alive_all: str = self.key("alive/**")

@@ -16,6 +16,7 @@ from __future__ import annotations
 import logging
 
 from bus.keys import RigKeys
+from bus.clock_sync import ClockResponder
 from bus.liveliness import LivelinessMonitor
 from bus.transport import Transport
 
@@ -30,6 +31,7 @@ class RigSupervision:
         self.required: tuple[tuple[str, str], ...] = tuple(required)
         self.source = f"server/{name}"
         self.token = transport.declare_liveliness(keys.alive("server", name))
+        self._clock = ClockResponder(transport, keys, self.source)
         self.monitor = LivelinessMonitor(transport, keys, self._changed)
         session.start_guard = self.refusal
 
@@ -55,4 +57,5 @@ class RigSupervision:
     def close(self) -> None:
         self.session.start_guard = None
         self.monitor.close()
+        self._clock.close()
         self.token.close()

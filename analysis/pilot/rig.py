@@ -57,7 +57,8 @@ class LockstepRig:
                            gripper_rate=self.rig.hubo.sim_gripper_rate, clock=self.clock.now)
         self.hubo = HuboBridge(self.transport, self.keys, self.arm, limits, name=self.rig.hubo.name,
                                state_rate_hz=study.model.control_rate_hz,
-                               watchdog_timeout_s=self.rig.hubo.watchdog_timeout_s, clock=self.clock.now)
+                               watchdog_timeout_s=self.rig.hubo.watchdog_timeout_s, clock=self.clock.now,
+                               clock_ns=self.stamp_ns, probe_clocks=False)  # one clock: no ping thread
         mapping = MimicryMapping(self.rig.mimicry.rotation_mocap_to_robot, self.rig.mimicry.translation_scale)
         self.participant = SyntheticParticipantBackend(self.transport, self.keys, study, mapping, clock=self.clock.now,
                                                        stamp_ns=self.stamp_ns, profile_for=profile_for)
@@ -66,6 +67,10 @@ class LockstepRig:
                                  clock_ns=self.stamp_ns)
         self.ticks = 0
         self.after_tick: Callable[[], None] | None = None
+
+    def required_nodes(self) -> list[tuple[str, str]]:
+        """``(role, name)`` of the rig processes a trial needs alive (the session server's supervision)."""
+        return [("hubo", self.rig.hubo.name), ("solver", self.solver.name), ("mocap", self.rig.mocap.name)]
 
     def stamp_ns(self) -> int:
         """The simulated epoch time (ns) of now."""

@@ -30,6 +30,7 @@ from analysis.pilot.learning_model import LearningModel, assistance_of
 from analysis.pilot.responses import ResponseModel
 from analysis.session_data import PILOT_FILE
 from server import FakeClock, Session, TrialRecorder
+from server.supervision import RigSupervision
 from server.summary import measure_time, performance, write_atomic
 from studies import Study, load_study
 from studies.schema import StudyModel
@@ -160,6 +161,8 @@ def run_pilot(out: str | Path, settings: PilotSettings, *, learning: LearningMod
     session = Session.create(out, study, seed=settings.seed, practice=settings.practice, rig=rig.keys.rig,
                              transport=rig.transport, clock=clock, recorder_factory=recorder,
                              wall_ns=lambda: anchor_unix)
+    # The session server supervises the rig as on a real one: alive/server/session, trials interrupted on a loss.
+    supervision = RigSupervision(session, rig.transport, rig.keys, rig.required_nodes(), name="session")
     rig.after_tick = session.tick
     rng = np.random.default_rng([settings.seed, 0x9117])
     result = PilotResult(out.resolve())
@@ -192,6 +195,7 @@ def run_pilot(out: str | Path, settings: PilotSettings, *, learning: LearningMod
         pilot_info["speed"] = {"simulated_s": round(result.simulated_s, 3), "wall_s": round(result.wall_s, 3),
                                "simulated_s_per_wall_s": round(result.speedup, 2), "attempts": result.trials}
         write_atomic(out / PILOT_FILE, json.dumps(pilot_info, indent=2))
+        supervision.close()
         session.close()
         rig.close()
     say(f"done: {result.trials} attempts, {result.simulated_s:.0f} s simulated in {result.wall_s:.1f} s "

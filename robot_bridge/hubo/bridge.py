@@ -9,6 +9,12 @@ Commands are decoded on arrival; a payload that fails to decode is rejected with
 ``payload.rejected`` event, and a hold until the next valid command. Hold and resume transitions are
 published as ``hubo.hold`` / ``hubo.resume`` events with the reason. ``trial/control`` ``estop``
 latches a hold until ``reset``. A device failure holds, reports ``hubo.device_error`` and reconnects.
+A command older than the watchdog timeout or not newer (``seq``) than the last one followed is
+dropped (:class:`robot_bridge.hubo.safety.SafetyFilter`); its age is judged across hosts with the
+measured clock offset of the process that stamped it (:mod:`robot_bridge.hubo.freshness`), and a
+change of that judgement is reported as ``hubo.clock``. The sender's ``seq`` may start over when the
+solver or the mocap bridge restarts: their liveliness tokens going or coming start a new epoch.
+``robot/state`` is stamped with the time the device's state was read.
 Nothing received on the bus can raise out of the bridge.
 """
 
@@ -19,12 +25,15 @@ import threading
 import time
 
 from bus import EventKind, HoldReason, JointCommand, JointState, RigKeys, TrialControl, WireError, now_ns
+from bus.clock_sync import ClockProbe, ClockResponder
+from bus.liveliness import LivelinessMonitor
 from bus.rate_limited_log import RateLimitedLog
 from bus.reporter import EventReporter
 from bus.transport import Transport
 from robot_bridge.fixed_rate import BackgroundLoop, FixedRate
 from robot_bridge.hubo.backends.backend import HuboBackend
 from robot_bridge.hubo.errors import DeviceError, HuboError
+from robot_bridge.hubo.freshness import Freshness
 from robot_bridge.hubo.limits import JointLimits
 from robot_bridge.hubo.safety import SafetyFilter
 
@@ -49,6 +58,9 @@ class HuboBridge(BackgroundLoop):
         state_rate_hz: float = 100.0,
         watchdog_timeout_s: float = 0.1,
         clock=time.monotonic,
+        clock_ns=now_ns,
+        stamper: str = "mocap/hand",
+        probe_clocks: bool = True,
     ) -> None:
         if not 1.0 <= state_rate_hz <= 2000.0:
             raise HuboError(f"state_rate_hz must be in [1, 2000] Hz; got {state_rate_hz!r}")
@@ -61,6 +73,8 @@ class HuboBridge(BackgroundLoop):
         self.watchdog_timeout_s = watchdog_timeout_s
         self.clock = clock
         """Monotonic clock (s) of the safety filter's watchdog; inject a simulated one for lockstep runs."""
+        self.clock_ns = clock_ns
+        """Epoch clock (ns) that stamps robot/state and judges command ages; inject a simulated one with ``clock``."""
         self._connected = False
         self.source = f"hubo/{name}"
         self.reporter = EventReporter(transport, keys, self.source)
@@ -73,6 +87,12 @@ class HuboBridge(BackgroundLoop):
         self.ticks = 0
         """Ticks run so far."""
         self.token = transport.declare_liveliness(keys.alive("hubo", name))
+        self._responder = ClockResponder(transport, keys, self.source, clock_ns=clock_ns)
+        self.clock_probe = ClockProbe(transport, keys, self.source, clock_ns=clock_ns).start() if probe_clocks else None
+        """Pings the rig's processes every second (None with ``probe_clocks=False``: one clock, e.g. a lockstep run)."""
+        self.freshness = Freshness(self.clock_probe, stamper)
+        self._clock_state: str | None = None
+        self._monitor = LivelinessMonitor(transport, keys, self._peer_changed)
         self._state_pub = transport.declare_publisher(keys.robot_state, **vars(keys.delivery(keys.robot_state)))
         self._subs = [
             transport.subscribe(keys.robot_command, self._on_command),
@@ -80,6 +100,24 @@ class HuboBridge(BackgroundLoop):
         ]
 
     # -- bus callbacks (transport threads) ---------------------------------------------------------
+
+    def _peer_changed(self, role: str, name: str, alive: bool) -> None:
+        if role in ("solver", "mocap"):  # a restarted sender starts its seq over
+            with self._lock:
+                if self.safety is not None:
+                    self.safety.new_epoch()
+
+    def _judge_age(self, command: JointCommand) -> tuple[float | None, str | None]:
+        """The command's age (s) and, when it cannot be judged, why it is refused."""
+        judgement = self.freshness.judge()
+        if judgement.state != self._clock_state:
+            self._clock_state = judgement.state
+            level = {"measured": "info", "unknown": "warning", "offset": "warning", "uncertain": "error"}[judgement.state]
+            self.reporter.event("hubo.clock", judgement.message, level=level, state=judgement.state, stamper=self.freshness.stamper,
+                                offset_s=judgement.offset_s)
+        if judgement.offset_s is None:
+            return None, judgement.message
+        return (self.clock_ns() - command.t_ns) / 1e9 + judgement.offset_s, None  # t_ns - offset is its time on this clock
 
     def _on_command(self, key: str, payload: bytes) -> None:
         try:
@@ -90,9 +128,12 @@ class HuboBridge(BackgroundLoop):
                 if self.safety is not None:
                     self.safety.reject(str(exc))
             return
+        age_s, refused = self._judge_age(command)
         with self._lock:
-            if self.safety is not None:
-                reason = self.safety.accept(command)
+            if refused is not None:
+                reason = refused
+            elif self.safety is not None:
+                reason = self.safety.accept(command, age_s=age_s)
             else:
                 reason = "the device is not connected yet"
         if reason is not None:
@@ -136,9 +177,10 @@ class HuboBridge(BackgroundLoop):
             age = self.safety.command_age_s()
         self.backend.send(target.q, target.gripper)
         state = self.backend.read_state()
+        measured_ns = self.clock_ns()  # stamped when read, before anything else this tick
         self._seq += 1
         msg = JointState(
-            seq=self._seq, t_ns=now_ns(), q=state.q, dq=state.dq, gripper=state.gripper, held=target.held,
+            seq=self._seq, t_ns=measured_ns, q=state.q, dq=state.dq, gripper=state.gripper, held=target.held,
             clipped=target.clipped, hold_reason=target.hold_reason, command_seq=target.command_seq,
         )
         self._state_pub.put(msg.to_bytes())
@@ -213,6 +255,10 @@ class HuboBridge(BackgroundLoop):
         self._stop_loop()
         for sub in self._subs:
             sub.close()
+        self._monitor.close()
+        if self.clock_probe is not None:
+            self.clock_probe.close()
+        self._responder.close()
         self._state_pub.close()
         self.token.close()
         self.backend.close()

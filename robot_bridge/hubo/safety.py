@@ -11,6 +11,13 @@ reaches the device. The output:
   from an e-stop until :meth:`reset`; it says why (:class:`bus.wire.HoldReason`);
 - says ``clipped`` when a limit changed the command this tick.
 
+It never follows a stale or out-of-order command: :meth:`SafetyFilter.accept` drops (without
+holding: the watchdog holds if nothing fresh follows) a command whose ``seq`` is not newer than the
+last one it took, and one older than the watchdog timeout (its age as the bridge judges it across
+hosts: see :mod:`robot_bridge.hubo.freshness`). A restarted sender starts its ``seq`` over: the
+bridge calls :meth:`SafetyFilter.new_epoch` when the solver's or the mocap bridge's liveliness
+token goes or comes, and the next command is taken whatever its ``seq``.
+
 Not thread-safe: the bridge serialises calls with its own lock.
 """
 
@@ -79,6 +86,11 @@ class SafetyFilter:
         self._command_time: float | None = None
         self._invalid = False
         self._estop = False
+        self._last_seq: int | None = None
+        self.dropped_old_seq: int = 0
+        """Commands dropped because their ``seq`` was not newer than the last one taken."""
+        self.dropped_stale: int = 0
+        """Commands dropped because they were older than the watchdog timeout."""
         self.rejected: int = 0
         """Number of commands rejected so far."""
         self.last_rejection: str | None = None
@@ -92,8 +104,13 @@ class SafetyFilter:
             raise HuboError(f"{name} must be finite (no NaN or inf); got {arr.tolist()}")
         return arr
 
-    def accept(self, command: JointCommand, now_s: float | None = None) -> str | None:
-        """Take ``command`` as the newest; returns None, or the reason it was rejected (then it holds)."""
+    def accept(self, command: JointCommand, now_s: float | None = None, *, age_s: float | None = None) -> str | None:
+        """Take ``command`` as the newest; returns None, or the reason it was not taken.
+
+        An invalid command is rejected (then it holds); a valid one whose ``seq`` is not newer than the
+        last one taken, or whose ``age_s`` (s, how long ago it was produced; None: unknown) exceeds the
+        watchdog timeout, is dropped and changes nothing.
+        """
         try:
             if not isinstance(command, JointCommand):
                 raise HuboError(f"command must be a JointCommand; got {type(command).__name__}")
@@ -103,10 +120,21 @@ class SafetyFilter:
         except HuboError as exc:
             self.reject(str(exc))
             return str(exc)
+        if self._last_seq is not None and command.seq <= self._last_seq:
+            self.dropped_old_seq += 1
+            return f"dropped: seq {command.seq} is not newer than {self._last_seq}, the last command followed"
+        if age_s is not None and age_s > self.watchdog_timeout_s:
+            self.dropped_stale += 1
+            return f"dropped: the command is {age_s:.3f} s old (watchdog {self.watchdog_timeout_s:g} s)"
+        self._last_seq = command.seq
         self._command = command
         self._command_time = self._clock() if now_s is None else now_s
         self._invalid = False
         return None
+
+    def new_epoch(self) -> None:
+        """A command sender restarted (its ``seq`` starts over): take the next valid command whatever its ``seq``."""
+        self._last_seq = None
 
     def reject(self, reason: str) -> None:
         """Record a command that could not be used (e.g. failed to decode): hold until a valid one."""

@@ -19,6 +19,7 @@ import time
 
 from bus import EventKind, HandSample, RigKeys, now_ns
 from bus.rate_limited_log import RateLimitedLog
+from bus.clock_sync import ClockResponder
 from bus.reporter import EventReporter
 from bus.transport import Transport
 from robot_bridge.fixed_rate import BackgroundLoop, FixedRate
@@ -67,6 +68,8 @@ class MocapBridge(BackgroundLoop):
         self._stop = threading.Event()
         self.thread_name = f"mocap-{self.name}"
         self.token = transport.declare_liveliness(keys.alive("mocap", name))
+        # The Hubo bridge judges command ages by this clock (the samples' t_ns): it asks for its offset.
+        self._clock_responder = ClockResponder(transport, keys, f"mocap/{name}", clock_ns=clock_ns)
         self._pub = transport.declare_publisher(keys.mocap_hand, **vars(keys.delivery(keys.mocap_hand)))
 
     def _tick(self) -> None:
@@ -125,6 +128,7 @@ class MocapBridge(BackgroundLoop):
         self._stop_loop()
         self.backend.close()
         self._pub.close()
+        self._clock_responder.close()
         self.token.close()
 
     def __enter__(self):

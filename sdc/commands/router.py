@@ -37,8 +37,12 @@ def _run(args) -> int:
     keys = RigKeys(rig.name)
     with ZenohTransport.from_rig(rig, mode="router") as transport:
         token = transport.declare_liveliness(keys.alive("router", args.name))
+        from bus.clock_sync import ClockResponder
+
+        clock = ClockResponder(transport, keys, f"router/{args.name}")  # sdc rig check asks every process
         listen, connect, _ = endpoints(rig.zenoh, mode="router")
         announce_ready("sdc router", rig=rig.name, listen=" ".join(listen), connect=" ".join(connect) or "-", zenoh=transport.zid)
         stop.wait()
+        clock.close()
         token.close()
     return 0

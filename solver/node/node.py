@@ -38,6 +38,7 @@ import time
 import numpy as np
 
 from bus import EventKind, HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl, now_ns
+from bus.clock_sync import ClockResponder
 from bus.liveliness import LivelinessMonitor
 from bus.rate_limited_log import RateLimitedLog
 from bus.reporter import EventReporter
@@ -107,6 +108,7 @@ class SolverNode:
         self.supervisor: tuple[str, str] | None = None
         """``(role, name)`` of the process that started the running trial or reset (it must stay alive)."""
         self.token = transport.declare_liveliness(keys.alive("solver", name))
+        self._clock_responder = ClockResponder(transport, keys, self.source)
         self.monitor = LivelinessMonitor(transport, keys, self._peer_changed, report_source=self.source)
         self._thread: threading.Thread | None = None
 
@@ -417,6 +419,7 @@ class SolverNode:
         for sub in self._subs:
             sub.close()
         self.monitor.close()
+        self._clock_responder.close()
         self.token.close()
         self._pub_cmd.close()
         self._pub_state.close()

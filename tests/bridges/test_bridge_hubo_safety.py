@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -25,8 +27,12 @@ def _filter(q0=None, **kw):
     return SafetyFilter(LIMITS, np.zeros(7) if q0 is None else q0, clock=clock, **kw), clock
 
 
-def _cmd(q, seq=1, gripper=0.0):
-    return JointCommand(seq=seq, t_ns=1, q=q, gripper=gripper)
+_SEQ = itertools.count(1000)
+
+
+def _cmd(q, seq=None, gripper=0.0):
+    """A command; without ``seq`` a newer one each call (the filter drops a seq it has followed)."""
+    return JointCommand(seq=next(_SEQ) if seq is None else seq, t_ns=1, q=q, gripper=gripper)
 
 
 def test_holds_until_the_first_command():
@@ -37,7 +43,7 @@ def test_holds_until_the_first_command():
 
 def test_follows_within_limits_and_reports_no_clip():
     f, _ = _filter()
-    f.accept(_cmd(np.full(7, 0.01)))
+    f.accept(_cmd(np.full(7, 0.01), seq=1))
     out = f.step(DT)
     assert not out.held and not out.clipped and np.allclose(out.q, 0.01) and out.command_seq == 1
 
@@ -73,7 +79,7 @@ def test_watchdog_holds_after_the_timeout_and_resumes_without_a_jump():
     out = f.step(DT)
     assert out.held and out.hold_reason == HoldReason.WATCHDOG and np.allclose(out.q, held_at)
     assert f.command_age_s() == pytest.approx(0.101)
-    f.accept(_cmd(np.full(7, 0.9), seq=2))  # far away: resumes at the speed limit, no jump
+    f.accept(_cmd(np.full(7, 0.9)))  # far away: resumes at the speed limit, no jump
     out = f.step(DT)
     assert not out.held and np.allclose(out.q - held_at, 2.0 * DT) and out.clipped
 
@@ -99,7 +105,7 @@ def test_decode_failures_hold_until_the_next_valid_command():
     f.reject("JointCommand: payload is 3 bytes")
     assert f.step(DT).hold_reason == HoldReason.INVALID_COMMAND
     assert f.last_rejection.startswith("JointCommand")
-    f.accept(_cmd(np.zeros(7), seq=2))
+    f.accept(_cmd(np.zeros(7)))
     assert not f.step(DT).held
 
 
@@ -107,11 +113,11 @@ def test_estop_latches_until_reset_then_waits_for_a_new_command():
     f, _ = _filter()
     f.accept(_cmd(np.zeros(7)))
     f.estop()
-    f.accept(_cmd(np.full(7, 0.5), seq=2))
+    f.accept(_cmd(np.full(7, 0.5)))
     assert f.step(DT).hold_reason == HoldReason.ESTOP
     f.reset()
     assert f.step(DT).hold_reason == HoldReason.NO_COMMAND
-    f.accept(_cmd(np.full(7, 0.01), seq=3))
+    f.accept(_cmd(np.full(7, 0.01)))
     assert not f.step(DT).held
 
 
@@ -131,3 +137,28 @@ def test_limits_and_arguments_are_validated():
 def test_robot_model_limits_load():
     limits = load_joint_limits()
     assert limits.names[0] == "RSP" and np.all(limits.upper > limits.lower) and np.all(limits.velocity > 0)
+
+
+def test_a_command_not_newer_than_the_last_followed_is_dropped_and_changes_nothing():
+    f, clock = _filter()
+    assert f.accept(_cmd(np.full(7, 0.01), seq=1000)) is None
+    first = f.step(DT)
+    for seq in (1000, 999, 5):  # a repeat, an older one, a reordered burst from before
+        reason = f.accept(_cmd(np.full(7, -0.5), seq=seq))
+        assert reason is not None and "not newer than 1000" in reason
+    out = f.step(DT)
+    assert not out.held and out.command_seq == 1000 and np.all(out.q >= first.q), "followed an out-of-order command"
+    assert f.dropped_old_seq == 3
+    f.new_epoch()  # the sender restarted: its seq starts over
+    assert f.accept(_cmd(np.full(7, 0.02), seq=1)) is None and f.step(DT).command_seq == 1
+
+
+def test_a_command_older_than_the_watchdog_window_is_dropped_and_the_watchdog_holds():
+    f, clock = _filter(watchdog_timeout_s=0.1)
+    assert f.accept(_cmd(np.full(7, 0.01)), age_s=0.01) is None
+    f.step(DT)
+    reason = f.accept(_cmd(np.full(7, 0.5)), age_s=0.5)
+    assert reason is not None and "0.500 s old" in reason and f.dropped_stale == 1
+    clock.t += 0.2
+    out = f.step(DT)
+    assert out.held and out.hold_reason == HoldReason.WATCHDOG
