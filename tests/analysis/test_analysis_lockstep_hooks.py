@@ -26,10 +26,13 @@ def test_hubo_bridge_step_runs_on_a_simulated_clock_and_its_watchdog_uses_it():
     hub = MemoryHub()
     a, b = MemoryTransport(hub), MemoryTransport(hub)
     states = _collect(b, KEYS.robot_state, JointState)
-    bridge = HuboBridge(a, KEYS, SimHubo(LIMITS, np.zeros(7), clock=clock.now), LIMITS, clock=clock.now)
+    # the epoch clock that stamps states and judges command ages is simulated too (commands older than
+    # the watchdog window are dropped)
+    bridge = HuboBridge(a, KEYS, SimHubo(LIMITS, np.zeros(7), clock=clock.now), LIMITS, clock=clock.now,
+                        clock_ns=clock.now_ns, probe_clocks=False)
     target = np.full(7, 0.3)
     for seq in range(1, 101):  # 1 s of simulated time, no sleeping
-        b.publish(KEYS.robot_command, JointCommand(seq=seq, t_ns=seq, q=target, gripper=0.0).to_bytes())
+        b.publish(KEYS.robot_command, JointCommand(seq=seq, t_ns=clock.now_ns(), q=target, gripper=0.0).to_bytes())
         clock.advance(0.01)
         assert bridge.step(0.01)
     assert bridge.ticks == 100 and len(states) == 100
