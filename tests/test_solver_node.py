@@ -149,3 +149,90 @@ def test_a_peer_lost_mid_trial_interrupts_it_and_no_command_follows_until_a_rese
         assert node.mode == "idle" and "tool/test not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
     else:
         assert "not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
+
+
+# -- trial/control: estop, gripper, set_controller; the edge.hit event -------------------------------
+
+def _hand_at(driver, keys, seq: int, position, t0_ns: int) -> None:
+    """A hand sample stamped 10 ms after the previous one (the node's dt follows the stamps)."""
+    sample = HandSample(seq=seq, t_ns=t0_ns + seq * 10_000_000, valid=True, position=position, quaternion=QUAT)
+    driver.publish(keys.mocap_hand, sample.to_bytes())
+
+
+def test_estop_ends_the_trial_commands_nothing_and_only_a_reset_lifts_it(rig_bus):
+    node, driver, keys, commands, events = rig_bus
+    for seq in range(1, 6):
+        _hand(driver, keys, seq)
+    assert len(commands) == 5
+    _control(driver, keys, action="estop", source="tool/test")
+    stopped = [e for e in events if e.kind == "trial.stopped"]
+    assert len(stopped) == 1 and stopped[0].detail["reason"] == "estop" and node.mode == "estopped"
+    for seq in range(6, 11):
+        _hand(driver, keys, seq)
+    assert len(commands) == 5, "commanded after an e-stop"
+    _control(driver, keys, action="start", task="stirring", trial=3, condition="sdc", source="tool/test")
+    assert node.mode == "estopped"
+    assert "send reset after an e-stop" in [e.message for e in events if e.kind == "control.rejected"][-1]
+    _control(driver, keys, action="reset", source="tool/test")
+    assert node.mode == "idle"
+    held = commands[-1].q
+    for seq in range(11, 14):
+        _hand(driver, keys, seq)
+    assert len(commands) == 8 and all(np.array_equal(c.q, held) for c in commands[-3:])  # idle: holds still
+
+
+def test_the_gripper_command_is_carried_on_every_joint_command_and_a_new_trial_opens_it(rig_bus):
+    node, driver, keys, commands, events = rig_bus
+    _hand(driver, keys, 1)
+    assert commands[-1].gripper == 0.0
+    _control(driver, keys, action="gripper", gripper=1.0, source="tool/test")
+    _hand(driver, keys, 2)
+    _hand(driver, keys, 3)
+    assert [c.gripper for c in commands[-2:]] == [1.0, 1.0]
+    _control(driver, keys, action="gripper", gripper=0.25, source="tool/test")
+    _hand(driver, keys, 4)
+    assert commands[-1].gripper == 0.25
+    _control(driver, keys, action="stop", source="tool/test")
+    _control(driver, keys, action="start", task="stirring", trial=3, condition="sdc", source="tool/test")
+    _hand(driver, keys, 5)
+    assert commands[-1].gripper == 0.0
+
+
+def test_set_controller_changes_w1_of_the_running_sdc_and_refuses_what_it_cannot_change(rig_bus, study):
+    node, driver, keys, commands, events = rig_bus
+    controller = node.run.machine.controller
+    assert controller.w1 == pytest.approx(study.trial_setting("sdc", 3).w1)
+    _control(driver, keys, action="set_controller", controller="sdc", parameters={"w1": 0.9}, source="tool/test")
+    assert controller.w1 == pytest.approx(0.9) and controller.weights.sum() == pytest.approx(1.0)
+    n_rejected = len([e for e in events if e.kind == "control.rejected"])
+    _control(driver, keys, action="set_controller", controller="svf", parameters={"k_u": 0.5}, source="tool/test")
+    _control(driver, keys, action="set_controller", controller="sdc", parameters={"w1": 1.5}, source="tool/test")
+    rejected = [e.message for e in events if e.kind == "control.rejected"][n_rejected:]
+    assert len(rejected) == 2 and "only w1" in rejected[0] and "k_u" in rejected[0], rejected
+    assert controller.w1 == pytest.approx(0.9)  # the refused values changed nothing
+    _control(driver, keys, action="stop", source="tool/test")
+    _control(driver, keys, action="set_controller", controller="sdc", parameters={"w1": 0.5}, source="tool/test")
+    assert "no trial is running" in [e.message for e in events if e.kind == "control.rejected"][-1]
+
+
+def test_the_tool_leaving_the_pans_band_is_one_edge_hit_per_excursion(rig_bus, study):
+    # Stirring without assistance (trial 1 is direct): the hand pushes the tool out past the pan's outer
+    # wall (the start is 0.08 m from the axis, the wall 0.105 m), back in, and out again: two hits.
+    node, driver, keys, commands, events = rig_bus
+    t0, seq = now_ns(), 0
+    _control(driver, keys, action="reset", task="stirring", source="tool/test")  # to the stirring start
+    while node.mode == "resetting" and seq < 2000:
+        seq += 1
+        _hand_at(driver, keys, seq, HAND, t0)
+    assert "robot.reset_done" in [e.kind for e in events]
+    _control(driver, keys, action="start", task="stirring", trial=1, condition="sdc", source="tool/test")
+    assert node.run.setting.controller == "direct"
+    outer = study.task("stirring").edge_band.outer_radius_m
+    for excursion in range(2):
+        for x in list(np.linspace(0.0, 0.05, 50)) + [0.05] * 30 + list(np.linspace(0.05, 0.0, 50)) + [0.0] * 30:
+            seq += 1
+            _hand_at(driver, keys, seq, HAND + np.array([x, 0.0, 0.0]), t0)
+        hits = [e for e in events if e.kind == "edge.hit"]
+        assert len(hits) == excursion + 1, [e.detail for e in hits]
+        assert hits[-1].detail["hits"] == excursion + 1 and hits[-1].detail["task"] == "stirring"
+    assert node.run.edge_band.hits == 2 and outer < 0.08 + 0.05
