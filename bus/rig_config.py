@@ -167,6 +167,32 @@ class LivelinessSettings(_Section):
     a killed one is noticed as soon as its sockets close (a few ms on one machine)."""
 
 
+class SecuritySettings(_Section):
+    """Zenoh's own authentication and an access-control list by role (see :mod:`bus.zenoh_security`).
+
+    Off by default (``auth: none``): the default rig listens on loopback only. For a rig on a lab
+    network, ``auth: tls`` (every link TLS with certificates of the lab's own CA on both sides, each
+    process's certificate naming its role; works in every topology) or ``auth: usrpwd`` (a user and
+    password per role, checked by ``sdc router``; every other process runs in ``client`` mode connected
+    to it, because a password identifies only the connecting side of a link). ``sdc credentials``
+    writes the files; the README's "Access control" section says which file goes to which host.
+    """
+
+    auth: Literal["none", "tls", "usrpwd"] = "none"
+    """How processes prove who they are: none, TLS certificates (mutual), or user/password."""
+    access_control: bool = True
+    """With ``auth`` on: Zenoh's access control by role (only the solver puts robot/command, only the
+    server trial/control, each bridge its own streams; every authenticated process may read)."""
+    credentials_dir: Path | None = None
+    """Folder of the credentials ``sdc credentials`` writes (relative to the rig file); required with ``auth``."""
+
+    @pydantic.model_validator(mode="after")
+    def _needs_credentials(self):
+        if self.auth != "none" and self.credentials_dir is None:
+            raise ValueError(f"auth: {self.auth} needs credentials_dir (write one with `sdc credentials --auth {self.auth} --out DIR`)")
+        return self
+
+
 class RigConfig(_Section):
     """One rig: its name and the settings of every process on it."""
 
@@ -181,6 +207,7 @@ class RigConfig(_Section):
     liveliness: LivelinessSettings = LivelinessSettings()
     robot: str = pydantic.Field(default="hubo", min_length=1)
     """The arm: a shipped robot description (``hubo``, ``panda``, ``ur5``: solver/robot/arms/) or a path to one (relative to the rig file)."""
+    security: SecuritySettings = SecuritySettings()
     source: Path | None = pydantic.Field(default=None, exclude=True)
     """The file it was loaded from (None for built-in defaults); relative paths resolve against it."""
 

@@ -61,8 +61,25 @@ def endpoints(settings: ZenohSettings, *, mode: str | None = None) -> tuple[list
     return listen, connect, False
 
 
-def build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mode: str | None = None, base_dir=None) -> zenoh.Config:
-    """The ``zenoh.Config`` for these settings (a ``config_file`` is loaded as is)."""
+def build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mode: str | None = None, base_dir=None,
+                 security=None) -> zenoh.Config:
+    """The ``zenoh.Config`` for these settings (a ``config_file`` is loaded as is); ``security``, a
+    :class:`bus.zenoh_security.SecurityPlan`, adds authentication and access control last."""
+    config = _build_config(settings, liveliness, mode=mode, base_dir=base_dir)
+    if security is not None:
+        _insert(config, security.apply(config))
+    return config
+
+
+def _insert(config: zenoh.Config, values: dict) -> None:
+    for key, value in values.items():
+        try:
+            config.insert_json5(key, json.dumps(value))
+        except Exception as exc:
+            raise TransportError(f"zenoh config {key}={value!r} rejected: {exc}") from None
+
+
+def _build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mode: str | None = None, base_dir=None) -> zenoh.Config:
     if settings.config_file is not None:
         path = settings.config_file
         if base_dir is not None and not path.is_absolute():
@@ -93,11 +110,7 @@ def build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mod
         **{f"transport/link/tx/queue/size/{priority}": n for priority, n in QUEUE_BATCHES.items()},
     }
     config = zenoh.Config()
-    for key, value in values.items():
-        try:
-            config.insert_json5(key, json.dumps(value))
-        except Exception as exc:
-            raise TransportError(f"zenoh config {key}={value!r} rejected: {exc}") from None
+    _insert(config, values)
     return config
 
 
@@ -207,10 +220,11 @@ class ZenohTransport(Transport):
         *,
         mode: str | None = None,
         base_dir=None,
+        security=None,
     ) -> None:
         self.settings: ZenohSettings = settings or ZenohSettings()
         self.mode: str = mode or self.settings.mode
-        config = build_config(self.settings, liveliness or LivelinessSettings(), mode=self.mode, base_dir=base_dir)
+        config = build_config(self.settings, liveliness or LivelinessSettings(), mode=self.mode, base_dir=base_dir, security=security)
         self._lock = threading.Lock()
         self._handles: set[_Handle] = set()
         self._closed = False
@@ -222,10 +236,14 @@ class ZenohTransport(Transport):
         self._sender = _Sender(self.session)
 
     @classmethod
-    def from_rig(cls, rig: RigConfig, *, mode: str | None = None) -> "ZenohTransport":
-        """A transport with the rig's ``zenoh`` and ``liveliness`` settings."""
+    def from_rig(cls, rig: RigConfig, *, mode: str | None = None, role: str = "tool") -> "ZenohTransport":
+        """A transport with the rig's ``zenoh``, ``liveliness`` and ``security`` settings, as a process of
+        ``role`` (its identity and rights when ``security.auth`` is on; ``tool`` may only read)."""
+        from bus.zenoh_security import security_plan
+
         base = rig.source.parent if rig.source is not None else None
-        return cls(rig.zenoh, rig.liveliness, mode=mode, base_dir=base)
+        security = security_plan(rig, role=role, mode=mode or rig.zenoh.mode)
+        return cls(rig.zenoh, rig.liveliness, mode=mode, base_dir=base, security=security)
 
     @property
     def zid(self) -> str:

@@ -52,3 +52,8 @@ liveliness:
   lease_s: 1.0                    # a hung process is dropped after at most this (s); a killed one in ms
 
 robot: hubo                       # the arm: hubo | panda | ur5 (solver/robot/arms/) or a robot description .yaml
+
+security:
+  auth: none                      # none | tls | usrpwd: Zenoh's own authentication (README: "Access control")
+  access_control: true            # with auth: only the solver puts robot/command, only the server trial/control, ...
+  credentials_dir: null           # what `sdc credentials --auth tls --out DIR` wrote (relative to this file)

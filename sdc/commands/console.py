@@ -77,7 +77,7 @@ def _run(args) -> int:
     config = console_config(args)
     rig = rig_from_args(args)
     stop = stop_on_signals()
-    with ZenohTransport.from_rig(rig) as transport:
+    with ZenohTransport.from_rig(rig, role="server") as transport:
         with ConsoleApp.open(args.data, transport, RigKeys(rig.name), config, study=args.study,
                              practice=args.practice, seed=args.session_seed) as app:
             announce(app, headline="sdc console: ready")

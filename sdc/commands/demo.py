@@ -81,7 +81,7 @@ def _run(args) -> int:
         sup.wait_ready()
         rig = with_overrides(load_rig_config(), zenoh={"port": args.zenoh_port})
         keys = RigKeys(rig.name)
-        with ZenohTransport.from_rig(rig) as transport:
+        with ZenohTransport.from_rig(rig, role="server") as transport:
             driver = DemoDriver(transport, keys, study)
             try:
                 driver.wait_for_rig()
@@ -116,7 +116,7 @@ def _run_console(args) -> int:
 
     stop = stop_on_signals()
     rig = with_overrides(load_rig_config(), zenoh={"port": args.zenoh_port})
-    with Supervisor() as sup, ZenohTransport.from_rig(rig) as transport:
+    with Supervisor() as sup, ZenohTransport.from_rig(rig, role="server") as transport:
         # The console first: a port in use or a locked session fails before any rig process starts.
         with ConsoleApp.open(args.data, transport, RigKeys(rig.name), config, study=args.study,
                              practice=args.practice, seed=args.session_seed) as app:

@@ -46,7 +46,7 @@ def _run(args) -> int:
     limits = load_joint_limits()
     backend = make_hubo_backend(rig.hubo, limits, load_start_q())
     keys = RigKeys(rig.name)
-    with ZenohTransport.from_rig(rig) as transport:
+    with ZenohTransport.from_rig(rig, role="hubo") as transport:
         bridge = HuboBridge(transport, keys, backend, limits, name=rig.hubo.name, state_rate_hz=rig.hubo.state_rate_hz,
                             watchdog_timeout_s=rig.hubo.watchdog_timeout_s)
         bridge.start()

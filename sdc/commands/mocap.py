@@ -59,7 +59,7 @@ def _run(args) -> int:
     stop = stop_on_signals()
     keys = RigKeys(rig.name)
     settings = rig.mocap
-    with ZenohTransport.from_rig(rig) as transport:
+    with ZenohTransport.from_rig(rig, role="mocap") as transport:
         reporter = EventReporter(transport, keys, f"mocap/{settings.name}")
         backend = make_mocap_backend(settings, BackendContext(transport, keys, reporter, rig))
         bridge = MocapBridge(transport, keys, backend, name=settings.name, rate_hz=settings.rate_hz,

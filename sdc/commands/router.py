@@ -35,7 +35,7 @@ def _run(args) -> int:
     rig = rig_from_args(args)
     stop = stop_on_signals()
     keys = RigKeys(rig.name)
-    with ZenohTransport.from_rig(rig, mode="router") as transport:
+    with ZenohTransport.from_rig(rig, mode="router", role="router") as transport:
         token = transport.declare_liveliness(keys.alive("router", args.name))
         from bus.clock_sync import ClockResponder
 

@@ -39,7 +39,7 @@ def _run(args) -> int:
     study = load_study(args.study)
     stop = stop_on_signals()
     keys = RigKeys(rig.name)
-    with ZenohTransport.from_rig(rig) as transport:
+    with ZenohTransport.from_rig(rig, role="solver") as transport:
         node = SolverNode(transport, keys, study, rig, name=args.name, display_rate_hz=args.display_rate).start()
         realtime = enter_realtime("sdc solver", rig.realtime.priority)
         announce_ready("sdc solver", rig=rig.name, realtime=realtime, study=study.model.name, alive=keys.alive("solver", args.name),
