@@ -38,17 +38,20 @@ from pathlib import Path
 from bus.errors import RigConfigError
 from bus.keys import ROLES, RigKeys
 
+CLOCK = ("clock/ping", "clock/pong")
+"""Every process measures and answers clock offsets (:mod:`bus.clock_sync`)."""
 ROLE_PUBLISHES: dict[str, tuple[str, ...]] = {
-    "mocap": ("mocap/hand", "events"),
-    "hubo": ("robot/state", "events"),
-    "solver": ("robot/command", "solver/state", "events"),
-    "server": ("trial/control", "events", "mocap/gizmo"),
-    "console": ("trial/control", "events", "mocap/gizmo"),
+    "mocap": ("mocap/hand", "events", *CLOCK),
+    "hubo": ("robot/state", "events", *CLOCK),
+    "solver": ("robot/command", "solver/state", "events", *CLOCK),
+    "server": ("trial/control", "events", "mocap/gizmo", *CLOCK),
+    "console": ("trial/control", "events", "mocap/gizmo", *CLOCK),
     "router": ("**",),
-    "tool": (),
+    "tool": CLOCK,
 }
-"""Key suffixes (under ``sdc/<rig>/``) each role may put. The simulated participant (``mocap.backend:
-synthetic``) also presses the gripper button on ``trial/control``: granted to ``mocap`` only on such a rig."""
+"""Key suffixes (under ``sdc/<rig>/``) each role may put (``tool``: read-only tools, only clock pings).
+The simulated participant (``mocap.backend: synthetic``) also presses the gripper button on
+``trial/control``: granted to ``mocap`` only on such a rig."""
 
 READ_MESSAGES = ["declare_subscriber", "declare_liveliness_subscriber", "liveliness_query", "query", "reply", "declare_queryable"]
 PUT_MESSAGES = ["put", "delete"]

@@ -57,7 +57,7 @@ def test_usrpwd_refuses_a_peer_and_gives_the_router_the_dictionary(tmp_path):
 def _puts(acl, role):
     policy = next(p for p in acl["policies"] if p["subjects"] == [role])
     rules = {r["id"]: r for r in acl["rules"]}
-    return sorted(k for rid in policy["rules"] for k in rules[rid]["key_exprs"] if "put" in rules[rid]["messages"])
+    return sorted(k for rid in policy["rules"] for k in rules[rid]["key_exprs"] if "put" in rules[rid]["messages"] and "/clock/" not in k)
 
 
 def test_the_access_list_gives_each_role_only_its_own_streams():

@@ -73,6 +73,7 @@ def test_the_forged_segment_event_mid_trial_neither_stops_the_hand_stream_nor_th
             with LivelinessMonitor(bus, keys) as monitor:
                 for role, name in (("solver", "main"), ("hubo", "arm"), ("mocap", "hand")):
                     assert monitor.wait_for(role, name, 30)
+            supervisor = bus.declare_liveliness(keys.alive("server", "test"))  # the solver moves only for a live server
             control = lambda **f: bus.publish(keys.trial_control, TrialControl(source="server/test", **f).to_bytes())
             deadline = time.monotonic() + 30
             while not wait("robot.reset_done", time.monotonic() - 0.01, 1.0) and time.monotonic() < deadline:
@@ -105,7 +106,7 @@ def test_the_forged_segment_event_mid_trial_neither_stops_the_hand_stream_nor_th
             assert not sup.failed()
         mocap = next(c for c in sup.children if c.name == "mocap")
         assert not [line for line in mocap.lines if "Traceback" in line or "IndexError" in line]
-        # quiet: 200 forgeries on one key are a handful of lines in each log
+        # quiet: 200 forgeries of 5 kinds on one key are one line per kind of problem in each log
         for child in sup.children:
             noisy = [line for line in child.lines if "rejected a payload on" in line]
-            assert len(noisy) <= 3, (child.name, noisy)
+            assert len(noisy) <= len(MALFORMED), (child.name, noisy)
