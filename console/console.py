@@ -31,7 +31,7 @@ from console.panels import (ExportPanel, HealthPanel, ParticipantPanel, Question
                             TrialListPanel)
 from console.participant_view import ParticipantView
 from console.rig_link import RigLink
-from console.robot_view import RobotView
+from console.robot_view import RobotView, workspace_view
 from console.solver_view import SolverView
 from console.speech import Speaker
 from console.stream_stats import StreamStats
@@ -80,10 +80,11 @@ class Console:
     def _build_scene(self) -> None:
         scene = self.server.scene
         scene.configure_default_lights(True, cast_shadow=self.config.shadows)
-        self.server.initial_camera.position = (1.35, -1.35, 0.45)
-        self.server.initial_camera.look_at = (0.35, -0.22, -0.12)
+        camera, look_at, floor_z = workspace_view(self.session.study)  # the study's workspace on its arm
+        self.server.initial_camera.position = camera
+        self.server.initial_camera.look_at = look_at
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
-        scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, section_size=0.5, position=(0.3, -0.2, -0.36))
+        scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, section_size=0.5, position=(look_at[0] - 0.05, look_at[1] + 0.02, floor_z))
         self.robot_view = RobotView(scene)
         self.task_scene = TaskScene(scene, self.session.study)
         self.solver_view = SolverView(scene)

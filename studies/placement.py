@@ -29,11 +29,14 @@ CIRCLE_SAMPLES = 8
 
 def place(model: StudyModel, robot: str) -> StudyModel:
     """``model`` with every position moved by the placement of ``robot`` (unchanged without one)."""
+    if model.placed_on != "hubo":
+        raise ValueError(f"study {model.name!r} is already placed on {model.placed_on!r}; place the study file's own model")
     placement = model.placements.get(robot)
-    if placement is None:
-        return model
-    t = np.array(placement.translation_m)
     data = model.model_dump()
+    data["placed_on"] = robot
+    if placement is None:
+        return StudyModel.model_validate(data)
+    t = np.array(placement.translation_m)
 
     def moved(p):
         return [float(x) for x in np.asarray(p, dtype=float) + t]

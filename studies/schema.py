@@ -210,6 +210,9 @@ class StudyModel(_Strict):
     placements: dict[str, PlacementModel] = Field(
         default={}, description="per arm (robot description name): where the tasks go in its base frame; none = the study frame"
     )
+    placed_on: str = Field(
+        default="hubo", description="the arm whose base frame the positions are in (set by loading: studies.placement.place)"
+    )
 
     @model_validator(mode="after")
     def _schedules_fit(self):

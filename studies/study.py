@@ -62,11 +62,11 @@ def load_study(name_or_path: str | Path = DEFAULT_STUDY, robot: str | Path | Non
 class Study:
     """A validated study with helpers that build the solver's objects from it."""
 
-    def __init__(self, model: StudyModel, path: Path, robot: str = "hubo") -> None:
+    def __init__(self, model: StudyModel, path: Path, robot: str | None = None) -> None:
         self.model = model
         """The study, its positions in ``robot``'s base frame (placed, see :mod:`studies.placement`)."""
         self.path = path
-        self.robot = robot
+        self.robot = model.placed_on if robot is None else robot
         """The arm (robot description name) the study is placed on."""
         self.metric = Metric6D(model.length_per_radian_m)
 

@@ -21,6 +21,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from solver.robot import IkConfig, IkSolver, load_arm_model
+from solver.robot.description import example_robot_data_installed
 
 DT = 0.01  # s: the study's 100 Hz
 CONVERGED_M = 0.005  # the issue's target: under 5 mm...
@@ -38,7 +39,12 @@ class ArmCase:
 ARMS = [
     ArmCase("drc_hubo_right_arm", load_arm_model),
     ArmCase("drc_hubo_right_arm@toy_on_peg", load_arm_model, (0.40, -0.22, -0.05, 0.0, 0.0, 0.0)),
+    # issue 15's arms (example-robot-data, the [arms] extra): from their start configurations
+    ArmCase("panda", lambda: load_arm_model("panda")),
+    ArmCase("ur5", lambda: load_arm_model("ur5")),
 ]
+_NEEDS_ERD = pytest.mark.skipif(not example_robot_data_installed(), reason="example-robot-data not installed (pip install -e '.[arms]')")
+ARM_PARAMS = [pytest.param(a, id=a.name, marks=[_NEEDS_ERD] if a.name in ("panda", "ur5") else []) for a in ARMS]
 
 
 class Arm:
@@ -65,7 +71,7 @@ class Arm:
         self.vel = np.array(model.velocity_limit)
 
 
-@pytest.fixture(scope="module", params=ARMS, ids=[a.name for a in ARMS])
+@pytest.fixture(scope="module", params=ARM_PARAMS)
 def arm(request):
     return Arm(request.param)
 
@@ -227,6 +233,10 @@ KNOWN_SLOW = {
     ("drc_hubo_right_arm@toy_on_peg", f"wrist flip tool x {1.5 * np.pi:.2f} rad"),
     ("drc_hubo_right_arm@toy_on_peg", f"wrist flip torso z {1.5 * np.pi:.2f} rad"),
     ("drc_hubo_right_arm@toy_on_peg", "leave -x"),
+    # issue 15's arms, measured: they re-converge, 0.04-0.17 s after the budget (the IK's business, issue 12)
+    ("panda", "torso inside"),  # 2.05 s; the joints could be there in 1.59 s
+    ("ur5", "leave -y+z"),  # 2.45 s; 1.98 s
+    ("ur5", "wrist flip jump"),  # 2.05 s; 1.71 s
 }
 
 
@@ -241,6 +251,9 @@ def test_the_arm_gets_back_to_every_reachable_goal(arm, request, name):
 
 def test_a_dead_end_found_by_the_old_solver_is_left(arm):
     """The issue's stall: up and out of reach, back; without the two fixes the elbow ends at its +0.2 rad limit."""
+    if not arm.model.name == "hubo":
+        pytest.skip("the old solver's dead end is the DRC-Hubo+'s elbow fold (REP's +0.2 rad limit); on this arm "
+                    "the old solver re-converged after every excursion (measured), so there is no dead end to leave")
     model = arm.model
     old = IkSolver(model, IkConfig(singular_posture_weight=0.0, escape=False))
     for direction in ((0, 0, 1), (1, 0, 1), (1, -1, 1)):

@@ -51,8 +51,15 @@ def _run(args) -> int:
                             watchdog_timeout_s=rig.hubo.watchdog_timeout_s)
         bridge.start()
         realtime = enter_realtime("sdc hubo", rig.realtime.priority)
-        announce_ready("sdc hubo", rig=rig.name, realtime=realtime, backend=rig.hubo.backend, alive=keys.alive("hubo", rig.hubo.name),
+        announce_ready("sdc hubo", rig=rig.name, realtime=realtime, backend=rig.hubo.backend, robot=_robot_name(), alive=keys.alive("hubo", rig.hubo.name),
                        rate_hz=rig.hubo.state_rate_hz, zenoh=transport.zid)
         stop.wait()
         bridge.close()
     return 0
+
+
+def _robot_name() -> str:
+    """The arm this bridge drives (its limits are that arm's)."""
+    from solver.robot import load_arm_model
+
+    return load_arm_model().name

@@ -60,9 +60,11 @@ class ArmVisuals:
         self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
         """Every joint frame (movable and finger joints), in the URDF's order."""
         self.q_full = pin.neutral(self.model)
-        geometry = pin.buildGeomFromUrdf(self.model, str(self.urdf_path), pin.GeometryType.VISUAL)
+        primitive_urdf, self.mesh_count = _without_mesh_visuals(self.urdf_path.read_text())
+        """Mesh visuals of the URDF (skipped here, never loaded: a viewer that draws meshes reads the URDF itself)."""
+        geometry = pin.buildGeomFromUrdfString(self.model, primitive_urdf, pin.GeometryType.VISUAL)
         self.shapes: tuple[Shape, ...] = tuple(s for s in (self._shape(g) for g in geometry.geometryObjects) if s)
-        """The URDF's boxes, cylinders and spheres (meshes are skipped: the project's URDF has none)."""
+        """The URDF's boxes, cylinders and spheres (the project's DRC-Hubo+ URDF has only these)."""
 
     @classmethod
     def of_model(cls, model) -> "ArmVisuals":
@@ -102,3 +104,17 @@ class ArmVisuals:
         pin.forwardKinematics(self.model, self.data, self.q_full)
         return {name: (self.data.oMi[i + 1].translation.copy(), wxyz_of(self.data.oMi[i + 1].rotation))
                 for i, name in enumerate(self.joint_names)}
+
+
+def _without_mesh_visuals(urdf_text: str) -> tuple[str, int]:
+    """The URDF with its mesh <visual> elements removed (so no mesh file is loaded), and how many there were."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(urdf_text)
+    removed = 0
+    for link in root.iter("link"):
+        for visual in list(link.findall("visual")):
+            if visual.find("geometry/mesh") is not None:
+                link.remove(visual)
+                removed += 1
+    return ET.tostring(root, encoding="unicode"), removed
