@@ -146,7 +146,7 @@ def test_sdc_import_writes_the_replay_csv(tmp_path):
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout)
-    assert summary == {"frames": 1691, "occluded": 45, "duration_s": 16.9, "source": "qualisys-tsv", "body": "hand", "to": str(out)}
+    assert summary == {"frames": 2091, "occluded": 45, "duration_s": 20.9, "source": "qualisys-tsv", "body": "hand", "to": str(out)}
     t, pose, valid = make_recordings.truth()
     dp, da = _agreement(read_project_csv(out), t, pose, valid)
     assert dp < 1e-6 and da < 1e-6

@@ -30,7 +30,7 @@ EXCURSIONS = {"+x": np.array([0.45, 0.0, 0.0]), "-z": np.array([0.0, 0.0, -0.55]
 0.84-0.89 m from the arm's shoulder, past its reach (about 0.75 m), and comes back."""
 END_OFFSET_M = np.array([0.12, 0.12, 0.21])
 """The hand ends 0.27 m from where it started: a looped replay without re-anchoring jumps that far."""
-OCCLUSIONS_S = ((2.00, 2.30), (7.00, 7.15))
+OCCLUSIONS_S = ((3.00, 3.30), (9.00, 9.15))
 """Occluded spans (s, recording time), both while the hand circles: the body is not tracked."""
 MARKERS_BODY_M = np.array([[0.04, 0.0, 0.0], [-0.02, 0.035, 0.0], [-0.02, -0.035, 0.0]])
 """Three markers in the body frame: their technical frame (robot_bridge/mocap/recordings/markers.py) is the body frame."""
@@ -41,10 +41,12 @@ def _min_jerk(s):
     return s**3 * (10 - 15 * s + 6 * s**2)
 
 
-PHASES = (("rest", 1.0), ("circle", 2.0), ("excursion +x", 3.3), ("circle", 2.0), ("excursion -z", 3.3),
-          ("excursion +x-y", 3.3), ("to end", 1.5), ("rest", 0.5))
-"""The trajectory: (phase, duration s). An excursion goes out in 1.0 s, stays 0.3 s, comes back in 1.0 s
-and rests 1.0 s where it started."""
+OUT_S, THERE_S, BACK_S, STILL_S = 1.5, 0.3, 1.5, 1.0
+"""An excursion: out (min-jerk), held out there, back (min-jerk), then still where it started (s)."""
+EXCURSION_S = OUT_S + THERE_S + BACK_S + STILL_S
+PHASES = (("rest", 2.0), ("circle", 2.0), ("excursion +x", EXCURSION_S), ("circle", 2.0), ("excursion -z", EXCURSION_S),
+          ("excursion +x-y", EXCURSION_S), ("to end", 1.5), ("rest", 0.5))
+"""The trajectory: (phase, duration s); the first rest is long enough for a trial to start in it."""
 
 
 def schedule() -> list[tuple[str, float, float]]:
@@ -71,9 +73,10 @@ def truth() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if name == "circle":  # a 6 cm circle in the horizontal plane, one turn in 2 s
             phase = 2 * np.pi * _min_jerk(tau / (b - a))
             offset[inside] = 0.06 * np.stack([np.cos(phase) - 1, np.sin(phase), 0 * phase], axis=1)
-        elif name.startswith("excursion"):  # out in 1.0 s, 0.3 s out there, back in 1.0 s, 1.0 s still
+        elif name.startswith("excursion"):  # out, out there, back, still (peak 0.46-0.69 m/s)
             d = EXCURSIONS[name.split()[1]]
-            s = np.where(tau < 1.0, _min_jerk(tau / 1.0), np.where(tau < 1.3, 1.0, 1.0 - _min_jerk((tau - 1.3) / 1.0)))
+            back = OUT_S + THERE_S
+            s = np.where(tau < OUT_S, _min_jerk(tau / OUT_S), np.where(tau < back, 1.0, 1.0 - _min_jerk((tau - back) / BACK_S)))
             offset[inside] = s[:, None] * d
         elif name == "to end":
             offset[inside] = _min_jerk(tau / (b - a))[:, None] * END_OFFSET_M
@@ -91,8 +94,8 @@ def truth() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def excursion_returns_s() -> list[float]:
-    """Recording times (s) at which each excursion is back at its start (the hand then rests 1 s)."""
-    return [a + 2.3 for name, a, _ in schedule() if name.startswith("excursion")]
+    """Recording times (s) at which each excursion is back at its start (the hand then rests STILL_S)."""
+    return [a + OUT_S + THERE_S + BACK_S for name, a, _ in schedule() if name.startswith("excursion")]
 
 
 def marker_positions(pose: np.ndarray) -> np.ndarray:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-DATA = Path(__file__).resolve().parents[1] / "data"
+DATA = Path(__file__).resolve().parent / "data"
 CORPUS = DATA / "recordings"
 
 _spec = importlib.util.spec_from_file_location("make_recordings", DATA / "make_recordings.py")
