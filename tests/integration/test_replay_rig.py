@@ -199,13 +199,26 @@ def excursions(model, times, errors, targets) -> list[dict]:
     return out
 
 
-@pytest.mark.timeout(900)
-@pytest.mark.parametrize("fmt", [f for f in FORMAT_FILES])
-def test_a_recording_of_each_format_drives_the_arm_within_its_limits_and_it_reconverges(rig, fmt):
+@pytest.fixture(scope="module")
+def replayed(rig):
+    """fmt -> the run of its corpus file through the rig (each replayed once, for the tests below)."""
     sup, peer, port = rig
+    runs: dict[str, dict] = {}
+
+    def get(fmt: str) -> dict:
+        if fmt not in runs:
+            runs[fmt] = replay_trial(sup, peer, port, fmt, CORPUS / FORMAT_FILES[fmt])
+            runs[fmt]["failed"] = [c.name for c in sup.failed()]
+        return runs[fmt]
+    return get
+
+
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize("fmt", list(FORMAT_FILES))
+def test_a_recording_of_each_format_drives_the_arm_within_its_joint_limits(replayed, fmt):
+    run = replayed(fmt)
     model = load_arm_model()
-    run = replay_trial(sup, peer, port, fmt, CORPUS / FORMAT_FILES[fmt])
-    assert not sup.failed(), [c.name for c in sup.failed()]
+    assert not run["failed"], run["failed"]
     assert "trial.completed" not in run["kinds"] and "trial.interrupted" not in run["kinds"], run["kinds"]
     q = np.array([c.q for _, c in run["commands"]])
     assert len(q) > 100 * (make_recordings.duration_s() - 3.0)
@@ -213,6 +226,15 @@ def test_a_recording_of_each_format_drives_the_arm_within_its_limits_and_it_reco
     assert np.all(q >= model.lower - 1e-9) and np.all(q <= model.upper + 1e-9)
     steps = np.abs(np.diff(q, axis=0))
     assert np.all(steps <= model.velocity_limit * TICK_S + 1e-9), steps.max(axis=0) / TICK_S
+    assert all(np.all(np.isfinite(s.hand)) for _, s in run["states"])
+    assert run["kinds"].count("solver.hold") >= 2  # the two occlusions held the arm (and it resumed)
+
+
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize("fmt", list(FORMAT_FILES))
+def test_after_each_out_of_reach_excursion_the_tool_is_back_on_the_hand_within_0_3_s(replayed, fmt):
+    run = replayed(fmt)
+    model = load_arm_model()
     times, errors, targets = tracking_errors(model, run)
     found = excursions(model, times, errors, targets)
     if os.environ.get("SDC_REPLAY_RIG_DUMP"):  # a directory: keep the run's tracking error for a look
