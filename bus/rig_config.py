@@ -128,14 +128,17 @@ class HuboSettings(_Section):
 class MimicrySettings(_Section):
     """Calibration of the hand-to-robot mapping."""
 
-    rotation_mocap_to_robot: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
-    """Rotation from the mocap frame to the robot's task frame, unit quaternion ``[x, y, z, w]``."""
-    translation_scale: float = pydantic.Field(default=1.0, gt=0.0, le=10.0)
-    """Robot displacement per hand displacement (m/m)."""
+    rotation_mocap_to_robot: tuple[float, float, float, float] | None = None
+    """Rotation from the mocap frame to the robot's task frame, unit quaternion ``[x, y, z, w]``;
+    None: the arm's default (``mimicry:`` of its robot description; identity for the shipped arms)."""
+    translation_scale: float | None = pydantic.Field(default=None, gt=0.0, le=10.0)
+    """Robot displacement per hand displacement (m/m); None: the arm's default (1.0 for the shipped arms)."""
 
     @pydantic.field_validator("rotation_mocap_to_robot")
     @classmethod
     def _unit(cls, q):
+        if q is None:
+            return q
         norm = sum(x * x for x in q) ** 0.5
         if abs(norm - 1.0) > 1e-3:
             raise ValueError(f"must be a unit quaternion [x, y, z, w]; its norm is {norm:.6g}")

@@ -39,8 +39,8 @@ hubo:
   real_timeout_s: 0.05            # real adapter: timeout of one request (s)
 
 mimicry:
-  rotation_mocap_to_robot: [0.0, 0.0, 0.0, 1.0]   # unit quaternion [x, y, z, w], mocap -> robot task frame
-  translation_scale: 1.0          # robot displacement per hand displacement (m/m)
+  rotation_mocap_to_robot: null   # unit quaternion [x, y, z, w], mocap -> robot task frame; null = the arm's default
+  translation_scale: null         # robot displacement per hand displacement (m/m); null = the arm's default (1.0)
 
 solver:
   max_input_lag_s: 0.05          # skip a hand sample that queued this much longer than the quickest recent one (s)

@@ -61,6 +61,19 @@ class MimicryMapping:
         self._fused = None  # (R_ref, p0, t0, C, B) of point6_trusted, rebuilt by start()
 
     @classmethod
+    def for_arm(cls, settings, model=None) -> MimicryMapping:
+        """The mapping of a rig's ``mimicry`` settings; a field left None takes the arm's default
+        (``mimicry:`` of ``model``'s robot description; default: the selected arm)."""
+        if settings.rotation_mocap_to_robot is None or settings.translation_scale is None:
+            from solver.robot import load_arm_model
+
+            default = (model or load_arm_model()).description.mimicry
+        rotation = settings.rotation_mocap_to_robot
+        scale = settings.translation_scale
+        return cls(default.rotation_mocap_to_robot if rotation is None else rotation,
+                   default.translation_scale if scale is None else scale)
+
+    @classmethod
     def from_calibration(cls, calibration: MimicryCalibration) -> MimicryMapping:
         """The mapping of a validated rig calibration."""
         return cls(np.array(calibration.rotation_mocap_to_robot_xyzw), calibration.translation_scale)

@@ -190,3 +190,57 @@ def test_simulate_completes_every_task_and_condition(robot):
                 assert s.min_joint_limit_margin_rad >= 0.0 and s.max_joint_speed_rad_s <= 1.5 + 1e-9
     finally:
         select_robot(before)
+
+
+def test_rig_mimicry_defaults_to_the_arms(tmp_path):
+    """The rig file's ``mimicry:`` left null takes the arm description's calibration; a value given replaces it."""
+    from bus.rig_config import MimicrySettings
+    from solver.mimicry import MimicryMapping
+
+    hubo = load_arm_model("hubo")
+    desc = hubo.description
+    text = Path(desc.source).read_text().replace(
+        "mimicry: {rotation_mocap_to_robot: [0.0, 0.0, 0.0, 1.0], translation_scale: 1.0}",
+        "mimicry: {rotation_mocap_to_robot: [0.0, 0.0, 0.7071067811865476, 0.7071067811865476], translation_scale: 2.0}",
+    ).replace("urdf: ../drc_hubo_right_arm.urdf", f"urdf: {hubo.urdf_path}")
+    turned = tmp_path / "turned.yaml"
+    turned.write_text(text)
+    arm = load_arm_model(turned)
+    mapping = MimicryMapping.for_arm(MimicrySettings(), arm)
+    np.testing.assert_allclose(mapping.rotation_mocap_to_robot, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-12)
+    assert mapping.translation_scale == 2.0
+    given = MimicryMapping.for_arm(MimicrySettings(translation_scale=0.5), arm)
+    assert given.translation_scale == 0.5
+    np.testing.assert_allclose(given.rotation_mocap_to_robot, mapping.rotation_mocap_to_robot)
+    default = MimicryMapping.for_arm(MimicrySettings(), hubo)
+    np.testing.assert_allclose(default.rotation_mocap_to_robot, np.eye(3))
+    assert default.translation_scale == 1.0
+
+
+@ERD
+def test_the_hubo_bridge_takes_the_selected_arms_limits():
+    """``load_joint_limits`` follows --robot: a UR5 bridge holds on a 7-joint command and follows a 6-joint one."""
+    from bus.wire import HoldReason, JointCommand
+    from robot_bridge.hubo import SafetyFilter, load_joint_limits
+    from solver.robot.description import select_robot, selected_robot
+
+    before = selected_robot()
+    try:
+        select_robot("ur5")
+        limits = load_joint_limits()
+    finally:
+        select_robot(before)
+    ur5 = load_arm_model("ur5")
+    assert limits.names == ur5.joint_names
+    np.testing.assert_array_equal(limits.velocity, ur5.velocity_limit)
+    np.testing.assert_array_equal(limits.lower, ur5.lower)
+    clock = [0.0]
+    safety = SafetyFilter(limits, ur5.start_q, clock=lambda: clock[0])
+    assert "shape (6,)" in safety.accept(JointCommand(seq=1, t_ns=1, q=np.zeros(7)))
+    assert safety.step(0.01).hold_reason == HoldReason.INVALID_COMMAND
+    far = np.array(ur5.start_q) + 1.0
+    assert safety.accept(JointCommand(seq=2, t_ns=2, q=far)) is None
+    clock[0] = 0.01
+    out = safety.step(0.01)
+    assert not out.held and out.clipped
+    np.testing.assert_allclose(np.abs(out.q - ur5.start_q), 1.5 * 0.01)  # the UR5's 1.5 rad/s, one tick

@@ -59,7 +59,7 @@ class LockstepRig:
                                state_rate_hz=study.model.control_rate_hz,
                                watchdog_timeout_s=self.rig.hubo.watchdog_timeout_s, clock=self.clock.now,
                                clock_ns=self.stamp_ns, probe_clocks=False)  # one clock: no ping thread
-        mapping = MimicryMapping(self.rig.mimicry.rotation_mocap_to_robot, self.rig.mimicry.translation_scale)
+        mapping = MimicryMapping.for_arm(self.rig.mimicry)
         self.participant = SyntheticParticipantBackend(self.transport, self.keys, study, mapping, clock=self.clock.now,
                                                        stamp_ns=self.stamp_ns, profile_for=profile_for)
         self.mocap = MocapBridge(self.transport, self.keys, self.participant, name=self.rig.mocap.name,

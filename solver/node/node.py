@@ -350,7 +350,7 @@ class SolverNode:
             raise ValueError(f"trial {self.run.trial} of {self.run.task} is running; stop it first")
         asker = self._check_supervised(c)
         condition = c.condition or "direct"
-        mapping = MimicryMapping(self.rig.mimicry.rotation_mocap_to_robot, self.rig.mimicry.translation_scale)
+        mapping = MimicryMapping.for_arm(self.rig.mimicry, self.model)
         self.tracker.ik.reset()
         self.run = TrialRun(self.study, c.task, int(c.trial), condition, self.tracker, mapping)
         self.lag_guard.reset()

@@ -172,6 +172,6 @@ class SyntheticParticipantBackend(MocapBackend):
 def make_backend(settings, ctx) -> SyntheticParticipantBackend:
     """Factory for ``robot_bridge.mocap.factory`` (``mocap.backend: synthetic``)."""
     mimicry = ctx.rig.mimicry
-    mapping = MimicryMapping(mimicry.rotation_mocap_to_robot, mimicry.translation_scale)
+    mapping = MimicryMapping.for_arm(mimicry)
     study = load_study(getattr(settings, "study", None) or "paper_hri2018")
     return SyntheticParticipantBackend(ctx.transport, ctx.keys, study, mapping, reporter=ctx.reporter)
