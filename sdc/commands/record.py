@@ -67,7 +67,7 @@ def _run(args) -> int:
              "units: position m and orientation (quaternion xyzw, body -> mocap frame) as the mocap bridge published them; "
              "time s of the tracker's sample times from the first sample",
              "occluded: empty pose fields (the bridge's invalid samples)"]
-    with ZenohTransport.from_rig(rig) as transport, atomic_file(target, "w") as f:
+    with ZenohTransport.from_rig(rig, role="tool") as transport, atomic_file(target, "w") as f:  # tool: reads only
         writer = HandCsvWriter(f, notes)
         transport.subscribe(keys.mocap_hand, on_sample)
         announce_ready("sdc record", rig=rig.name, key=keys.mocap_hand, out=target, zenoh=transport.zid)
