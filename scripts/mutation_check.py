@@ -1,0 +1,218 @@
+#!/usr/bin/env python3
+"""A small mutation check: does some test fail when a line of the code is changed?
+
+    .venv/bin/python scripts/mutation_check.py solver/task/edge_band.py --tests tests/test_task_machine.py
+    .venv/bin/python scripts/mutation_check.py server/summary.py --tests tests/server tests/analysis/test_analysis_measures.py \
+        --timeout 120 --json mutants.json
+
+For each FILE it makes mutants, one change each, found by walking the file's syntax tree:
+comparison operators turned to their boundary or negated twin (< <=, > >=, == !=, in / not in,
+is / is not), arithmetic + - * / swapped, ``and``/``or`` swapped, a ``not`` dropped, numeric
+constants changed (int n -> n + 1, float x -> 2x, 0.0 -> 1.0) and True/False flipped, and whole
+statements (assignments, calls, returns, raises) replaced by ``pass``. Docstrings, strings and lines
+marked ``# no mutate`` are left alone. Each mutant is written into a private copy of the checkout
+(the git-tracked files, so the checkout itself is never touched) and the ``--tests`` run there
+(``pytest -x -q``) with ``--timeout`` seconds; a mutant is *killed* when they fail or time out, and
+*survives* when they pass. Survivors are printed with their line: each is a behaviour no test checks
+(or an equivalent change that no test could see). Not run in CI: a few seconds per mutant.
+
+Why not mutmut or cosmic-ray: mutmut 3 routes every function through trampolines, which numba's
+@njit kernels (solver/kernels, solver/robot) cannot compile; this script changes the source text
+only, so a mutated kernel compiles as itself.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+COMPARE_SWAPS = {ast.Lt: ast.LtE, ast.LtE: ast.Lt, ast.Gt: ast.GtE, ast.GtE: ast.Gt, ast.Eq: ast.NotEq,
+                 ast.NotEq: ast.Eq, ast.In: ast.NotIn, ast.NotIn: ast.In, ast.Is: ast.IsNot, ast.IsNot: ast.Is}
+BINOP_SWAPS = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult}
+DELETABLE = (ast.Assign, ast.AugAssign, ast.AnnAssign, ast.Expr, ast.Return, ast.Raise)
+
+
+@dataclass
+class Mutant:
+    file: str
+    line: int
+    kind: str
+    before: str
+    after: str
+    outcome: str = ""
+    seconds: float = 0.0
+
+
+def _segment(node: ast.AST) -> tuple[int, int, int, int]:
+    return node.lineno, node.col_offset, node.end_lineno, node.end_col_offset
+
+
+def _replace(source_lines: list[str], span: tuple[int, int, int, int], text: str) -> str:
+    l0, c0, l1, c1 = span
+    before = "".join(source_lines[: l0 - 1]) + source_lines[l0 - 1][:c0]
+    after = source_lines[l1 - 1][c1:] + "".join(source_lines[l1:])
+    return before + text + after
+
+
+def _is_docstring(node: ast.AST) -> bool:
+    return (isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant) and isinstance(node.value.value, str))
+
+
+def mutants_of(path: Path) -> list[tuple[Mutant, str]]:
+    """Every mutant of ``path``: (description, mutated source)."""
+    source = path.read_text()
+    lines = source.splitlines(keepends=True)
+    tree = ast.parse(source)
+    parents = {child: node for node in ast.walk(tree) for child in ast.iter_child_nodes(node)}
+    skip_lines = {i + 1 for i, text in enumerate(lines) if "# no mutate" in text}
+    out: list[tuple[Mutant, str]] = []
+    rel = str(path.relative_to(ROOT))
+
+    def add(node: ast.AST, kind: str, new_text: str, span=None) -> None:
+        span = span or _segment(node)
+        if span[0] in skip_lines:
+            return
+        old_text = ast.get_source_segment(source, node) or ""
+        if new_text == old_text:
+            return
+        mutated = _replace(lines, span, new_text)
+        try:
+            ast.parse(mutated)
+        except SyntaxError:
+            return
+        out.append((Mutant(rel, span[0], kind, old_text.splitlines()[0][:120], new_text.splitlines()[0][:120]), mutated))
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Compare):
+            for i, op in enumerate(node.ops):
+                swap = COMPARE_SWAPS.get(type(op))
+                if swap is not None:
+                    new = ast.Compare(left=node.left, ops=[*node.ops[:i], swap(), *node.ops[i + 1:]], comparators=node.comparators)
+                    add(node, "compare", ast.unparse(new))
+        elif isinstance(node, ast.BinOp) and type(node.op) in BINOP_SWAPS:
+            add(node, "arithmetic", ast.unparse(ast.BinOp(left=node.left, op=BINOP_SWAPS[type(node.op)](), right=node.right)))
+        elif isinstance(node, ast.BoolOp):
+            other = ast.Or() if isinstance(node.op, ast.And) else ast.And()
+            add(node, "boolean", ast.unparse(ast.BoolOp(op=other, values=node.values)))
+        elif isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.Not):
+            add(node, "not dropped", "(" + ast.unparse(node.operand) + ")")
+        elif isinstance(node, ast.Constant) and not isinstance(parents.get(node), ast.Expr):
+            v = node.value
+            if isinstance(v, bool):
+                add(node, "constant", repr(not v))
+            elif isinstance(v, int):
+                add(node, "constant", repr(v + 1))
+            elif isinstance(v, float):
+                add(node, "constant", repr(v * 2.0 if v != 0.0 else 1.0))
+        if isinstance(node, DELETABLE) and not _is_docstring(node):
+            add(node, "statement removed", "pass")
+    out.sort(key=lambda m: (m[0].line, m[0].kind))  # ast.walk is breadth-first
+    return out
+
+
+def _copy_checkout(dest: Path) -> None:
+    files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout.split(b"\0")
+    for name in filter(None, files):
+        src = ROOT / os.fsdecode(name)
+        if src.is_file():
+            target = dest / os.fsdecode(name)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, target)
+
+
+_stamp = [time.time_ns()]
+
+
+def _write_fresh(path: Path, text: str) -> None:
+    """Write ``text`` with a modification time never used before: Python's .pyc and numba's cache
+    key on (mtime, size), and two same-sized mutants written within one second would otherwise share
+    a stale compiled copy."""
+    path.write_text(text)
+    _stamp[0] = max(_stamp[0] + 1_000_000_000, time.time_ns())
+    os.utime(path, ns=(_stamp[0], _stamp[0]))
+
+
+def run_tests(copy: Path, tests: list[str], timeout_s: float, extra: list[str]) -> tuple[str, float]:
+    env = {**os.environ, "PYTHONPATH": str(copy), "PYTHONDONTWRITEBYTECODE": "1"}
+    t0 = time.monotonic()
+    try:
+        done = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *extra, *tests],
+                              cwd=copy, env=env, capture_output=True, text=True, timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        return "killed (timeout)", time.monotonic() - t0
+    if done.returncode == 0:
+        return "survived", time.monotonic() - t0
+    if done.returncode in (1,):
+        return "killed", time.monotonic() - t0
+    return f"error (pytest exit {done.returncode})", time.monotonic() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("files", nargs="+", help="source files to mutate (paths in the checkout)")
+    parser.add_argument("--tests", nargs="+", required=True, help="test files or node ids to run per mutant")
+    parser.add_argument("--timeout", type=float, default=180.0, help="seconds per mutant's test run (default 180)")
+    parser.add_argument("--lines", default=None, help="only mutants on lines A-B (e.g. 40-90)")
+    parser.add_argument("--list", action="store_true", help="list the mutants and run nothing")
+    parser.add_argument("--json", default=None, metavar="FILE", help="write every mutant and its outcome here")
+    parser.add_argument("--pytest-arg", action="append", default=[], help="extra pytest argument (repeatable)")
+    args = parser.parse_args(argv)
+
+    work = []
+    for f in args.files:
+        path = (ROOT / f).resolve()
+        if not path.is_file():
+            parser.error(f"{f} is not a file in the checkout")
+        for mutant, text in mutants_of(path):
+            if args.lines:
+                lo, hi = (int(x) for x in args.lines.split("-"))
+                if not lo <= mutant.line <= hi:
+                    continue
+            work.append((mutant, text))
+    if args.list:
+        for m, _ in work:
+            print(f"{m.file}:{m.line} {m.kind}: {m.before!r} -> {m.after!r}")
+        print(f"{len(work)} mutants")
+        return 0
+
+    with tempfile.TemporaryDirectory(prefix="sdc-mutation-") as tmp:
+        copy = Path(tmp)
+        _copy_checkout(copy)
+        baseline, secs = run_tests(copy, args.tests, args.timeout * 3, args.pytest_arg)
+        print(f"baseline (no mutation): {baseline} in {secs:.0f} s", flush=True)
+        if baseline != "survived":
+            print("the tests do not pass unmutated; fix that first", file=sys.stderr)
+            return 2
+        for i, (mutant, text) in enumerate(work, 1):
+            target = copy / mutant.file
+            original = target.read_text()
+            _write_fresh(target, text)
+            try:
+                mutant.outcome, mutant.seconds = run_tests(copy, args.tests, args.timeout, args.pytest_arg)
+            finally:
+                _write_fresh(target, original)
+            print(f"[{i}/{len(work)}] {mutant.outcome:>16}  {mutant.file}:{mutant.line} {mutant.kind}: "
+                  f"{mutant.before!r} -> {mutant.after!r} ({mutant.seconds:.0f} s)", flush=True)
+    survivors = [m for m in work if m[0].outcome == "survived"]
+    killed = sum(m[0].outcome.startswith("killed") for m in work)
+    print(f"\n{killed} killed, {len(survivors)} survived, {len(work) - killed - len(survivors)} errors of {len(work)} mutants")
+    for m, _ in survivors:
+        print(f"  SURVIVED {m.file}:{m.line} {m.kind}: {m.before!r} -> {m.after!r}")
+    if args.json:
+        Path(args.json).write_text(json.dumps([asdict(m) for m, _ in work], indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
