@@ -11,7 +11,7 @@ is / is not), arithmetic + - * / swapped, ``and``/``or`` swapped, a ``not`` drop
 constants changed (int n -> n + 1, float x -> 2x, 0.0 -> 1.0) and True/False flipped, and whole
 statements (assignments, calls, returns, raises) replaced by ``pass``. Docstrings, strings and lines
 marked ``# no mutate`` are left alone. Each mutant is written into a private copy of the checkout
-(the git-tracked files, so the checkout itself is never touched) and the ``--tests`` run there
+(its committed HEAD, so the checkout itself is never touched) and the ``--tests`` run there
 (``pytest -x -q``) with ``--timeout`` seconds; a mutant is *killed* when they fail or time out, and
 *survives* when they pass. Survivors are printed with their line: each is a behaviour no test checks
 (or an equivalent change that no test could see). Not run in CI: a few seconds per mutant.
@@ -27,7 +27,6 @@ import argparse
 import ast
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -122,13 +121,9 @@ def mutants_of(path: Path) -> list[tuple[Mutant, str]]:
 
 
 def _copy_checkout(dest: Path) -> None:
-    files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout.split(b"\0")
-    for name in filter(None, files):
-        src = ROOT / os.fsdecode(name)
-        if src.is_file():
-            target = dest / os.fsdecode(name)
-            target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, target)
+    """The committed tree (``git archive HEAD``): edits in progress in the checkout cannot leak in."""
+    archive = subprocess.run(["git", "archive", "--format=tar", "HEAD"], cwd=ROOT, capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
 
 
 _stamp = [time.time_ns()]
@@ -143,7 +138,7 @@ def _write_fresh(path: Path, text: str) -> None:
     os.utime(path, ns=(_stamp[0], _stamp[0]))
 
 
-def run_tests(copy: Path, tests: list[str], timeout_s: float, extra: list[str]) -> tuple[str, float]:
+def run_tests(copy: Path, tests: list[str], timeout_s: float, extra: list[str], show: bool = False) -> tuple[str, float]:
     env = {**os.environ, "PYTHONPATH": str(copy), "PYTHONDONTWRITEBYTECODE": "1"}
     t0 = time.monotonic()
     try:
@@ -151,6 +146,8 @@ def run_tests(copy: Path, tests: list[str], timeout_s: float, extra: list[str]) 
                               cwd=copy, env=env, capture_output=True, text=True, timeout=timeout_s)
     except subprocess.TimeoutExpired:
         return "killed (timeout)", time.monotonic() - t0
+    if show and done.returncode != 0:
+        print(done.stdout[-4000:], done.stderr[-2000:], sep="\n", file=sys.stderr)
     if done.returncode == 0:
         return "survived", time.monotonic() - t0
     if done.returncode in (1,):
@@ -189,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="sdc-mutation-") as tmp:
         copy = Path(tmp)
         _copy_checkout(copy)
-        baseline, secs = run_tests(copy, args.tests, args.timeout * 3, args.pytest_arg)
+        baseline, secs = run_tests(copy, args.tests, args.timeout * 3, args.pytest_arg, show=True)
         print(f"baseline (no mutation): {baseline} in {secs:.0f} s", flush=True)
         if baseline != "survived":
             print("the tests do not pass unmutated; fix that first", file=sys.stderr)
