@@ -22,6 +22,7 @@ from server.supervision import RigSupervision
 
 from console.config import ConsoleConfig
 from console.console import Console
+from console.errors import ConsoleError
 from console.rig_link import EXPECTED_NODES, RigLink
 
 log = logging.getLogger("console.app")
@@ -44,6 +45,7 @@ class ConsoleApp:
                                          practice=practice, rig=rig)
         link = console = supervision = None
         try:
+            _check_same_arm(session)
             session.start_ticker(0.02)
             if transport is not None:
                 # One identity on the bus for this process: the solver moves the arm only for a live requester.
@@ -91,3 +93,13 @@ class ConsoleApp:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def _check_same_arm(session: Session) -> None:
+    """A resumed session keeps the arm it was created on (its stored study is placed on that arm)."""
+    from solver.robot import load_arm_model
+
+    arm = load_arm_model().name
+    if session.study.robot != arm:
+        raise ConsoleError(f"the session in {session.directory} was created on robot {session.study.robot!r}, not "
+                           f"{arm!r}: start it with --robot {session.study.robot}, or use another --data directory")

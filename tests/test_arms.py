@@ -244,3 +244,23 @@ def test_the_hubo_bridge_takes_the_selected_arms_limits():
     out = safety.step(0.01)
     assert not out.held and out.clipped
     np.testing.assert_allclose(np.abs(out.q - ur5.start_q), 1.5 * 0.01)  # the UR5's 1.5 rad/s, one tick
+
+
+@ERD
+def test_a_session_resumes_only_on_its_own_arm(tmp_path):
+    """A session created on the Hubo (its study placed on the Hubo) is refused by a console on the Panda."""
+    from console.app import ConsoleApp
+    from console.config import ConsoleConfig
+    from console.errors import ConsoleError
+    from server import Session
+    from solver.robot.description import select_robot, selected_robot
+
+    Session.create(tmp_path / "s", "paper_hri2018", seed=1).close()
+    before = selected_robot()
+    try:
+        select_robot("panda")
+        with pytest.raises(ConsoleError, match="created on robot 'hubo', not 'panda': start it with --robot hubo"):
+            ConsoleApp.open(tmp_path / "s", None, None, ConsoleConfig())
+    finally:
+        select_robot(before)
+    assert Session.open(tmp_path / "s").study.robot == "hubo"

@@ -13,9 +13,9 @@ class DeviceState:
     """What the device measured."""
 
     q: np.ndarray
-    """Joint positions (rad), shape (7,)."""
+    """Joint positions (rad), shape (n,): the arm's joints in chain order."""
     dq: np.ndarray
-    """Joint velocities (rad/s), shape (7,)."""
+    """Joint velocities (rad/s), shape (n,)."""
     gripper: float
     """Gripper closure in [0, 1] (0 open, 1 closed)."""
 
@@ -41,7 +41,7 @@ class HuboBackend(abc.ABC):
 
     @abc.abstractmethod
     def send(self, q: np.ndarray, gripper: float) -> None:
-        """Command joint targets ``q`` (rad, (7,)) and gripper closure (0..1)."""
+        """Command joint targets ``q`` (rad, (n,)) and gripper closure (0..1)."""
 
     @abc.abstractmethod
     def read_state(self) -> DeviceState:
