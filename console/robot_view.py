@@ -38,12 +38,15 @@ def workspace_view(study) -> tuple[tuple[float, ...], tuple[float, ...], float]:
     """(camera position, look-at point, floor height) in m for ``study`` placed on its arm.
 
     The study frame's view moved with the arm's placement; the floor is the Hubo's below its tables,
-    for another arm its base (the arm stands on it)."""
+    for another arm its base (the arm stands on it) or the lowest task object's bottom if lower."""
     shift = np.zeros(3)
     placement = study.model.placements.get(study.robot)
     if placement is not None:
         shift = np.array(placement.translation_m)
-    floor = HUBO_FLOOR_Z_M if study.robot == "hubo" else -0.005
+    floor = HUBO_FLOOR_Z_M
+    if study.robot != "hubo":  # the arm stands on the floor, unless a table reaches lower
+        lowest = min((o.center_m[2] - 0.5 * o.size_m[2] for t in study.model.tasks.values() for o in t.objects), default=0.0)
+        floor = min(0.0, lowest) - 0.005
     return (tuple(float(x) for x in np.add(HUBO_CAMERA_M, shift)), tuple(float(x) for x in np.add(HUBO_LOOK_AT_M, shift)), floor)
 
 
