@@ -10,6 +10,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 SCRIPT = r"""
 import json, sys
 import numpy as np
@@ -46,6 +48,7 @@ print(json.dumps({"kernels": len(before), "new": {k: after[k] - before.get(k, 0)
 """
 
 
+@pytest.mark.timeout(400)  # the child's own 300 s limit (a cold kernel compile) fires first, with its output
 def test_a_live_trial_tick_loads_no_kernel_the_warm_up_did_not():
     done = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
