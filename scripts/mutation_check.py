@@ -164,6 +164,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--list", action="store_true", help="list the mutants and run nothing")
     parser.add_argument("--json", default=None, metavar="FILE", help="write every mutant and its outcome here")
     parser.add_argument("--pytest-arg", action="append", default=[], help="extra pytest argument (repeatable)")
+    parser.add_argument("--in-process", action="store_true",
+                        help="swap each mutant into this process and run pytest here (much faster; not for numba kernels)")
     args = parser.parse_args(argv)
 
     work = []
@@ -183,24 +185,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{len(work)} mutants")
         return 0
 
-    with tempfile.TemporaryDirectory(prefix="sdc-mutation-") as tmp:
-        copy = Path(tmp)
-        _copy_checkout(copy)
-        baseline, secs = run_tests(copy, args.tests, args.timeout * 3, args.pytest_arg, show=True)
-        print(f"baseline (no mutation): {baseline} in {secs:.0f} s", flush=True)
-        if baseline != "survived":
-            print("the tests do not pass unmutated; fix that first", file=sys.stderr)
-            return 2
-        for i, (mutant, text) in enumerate(work, 1):
-            target = copy / mutant.file
-            original = target.read_text()
-            _write_fresh(target, text)
-            try:
-                mutant.outcome, mutant.seconds = run_tests(copy, args.tests, args.timeout, args.pytest_arg)
-            finally:
-                _write_fresh(target, original)
-            print(f"[{i}/{len(work)}] {mutant.outcome:>16}  {mutant.file}:{mutant.line} {mutant.kind}: "
-                  f"{mutant.before!r} -> {mutant.after!r} ({mutant.seconds:.0f} s)", flush=True)
+    if args.in_process:
+        run_in_process(work, args)
+    else:
+        run_in_copies(work, args)
     survivors = [m for m in work if m[0].outcome == "survived"]
     killed = sum(m[0].outcome.startswith("killed") for m in work)
     print(f"\n{killed} killed, {len(survivors)} survived, {len(work) - killed - len(survivors)} errors of {len(work)} mutants")
@@ -209,6 +197,72 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps([asdict(m) for m, _ in work], indent=1))
     return 0
+
+
+def _report(i: int, n: int, mutant: Mutant) -> None:
+    print(f"[{i}/{n}] {mutant.outcome:>16}  {mutant.file}:{mutant.line} {mutant.kind}: "
+          f"{mutant.before!r} -> {mutant.after!r} ({mutant.seconds:.0f} s)", flush=True)
+
+
+def run_in_process(work, args) -> None:
+    """Each mutant swapped into this process (scripts/mutation_inprocess.py); pytest.main per mutant."""
+    import contextlib
+    import io
+
+    import pytest
+
+    sys.path[:0] = [str(ROOT), str(ROOT / "scripts")]
+    os.chdir(ROOT)
+    from mutation_inprocess import apply, module_name_of, undo
+
+    def run() -> int:
+        with contextlib.redirect_stdout(io.StringIO()):
+            return int(pytest.main(["-x", "-q", "-p", "no:cacheprovider", "-o", f"timeout={int(args.timeout)}",
+                                    *args.pytest_arg, *args.tests]))
+
+    for mutant, _ in work:  # loaded before the baseline, so every test sees the same module objects
+        __import__(module_name_of(ROOT, ROOT / mutant.file))
+    t0 = time.monotonic()
+    code = run()
+    print(f"baseline (no mutation): pytest exit {code} in {time.monotonic() - t0:.0f} s", flush=True)
+    if code != 0:
+        raise SystemExit("the tests do not pass unmutated; fix that first")
+    for i, (mutant, text) in enumerate(work, 1):
+        path = ROOT / mutant.file
+        t0 = time.monotonic()
+        try:
+            swap = apply(module_name_of(ROOT, path), path, text)
+        except Exception as exc:  # noqa: BLE001 - the mutated module does not even load: an import would fail
+            mutant.outcome, mutant.seconds = f"killed (load: {type(exc).__name__})", time.monotonic() - t0
+            _report(i, len(work), mutant)
+            continue
+        try:
+            code = run()
+        finally:
+            undo(swap)
+        mutant.outcome = "survived" if code == 0 else ("killed" if code == 1 else f"error (pytest exit {code})")
+        mutant.seconds = time.monotonic() - t0
+        _report(i, len(work), mutant)
+
+
+def run_in_copies(work, args) -> None:
+    """Each mutant written into a private copy of the committed HEAD; pytest in a new process."""
+    with tempfile.TemporaryDirectory(prefix="sdc-mutation-") as tmp:
+        copy = Path(tmp)
+        _copy_checkout(copy)
+        baseline, secs = run_tests(copy, args.tests, args.timeout * 3, args.pytest_arg, show=True)
+        print(f"baseline (no mutation): {baseline} in {secs:.0f} s", flush=True)
+        if baseline != "survived":
+            raise SystemExit("the tests do not pass unmutated; fix that first")
+        for i, (mutant, text) in enumerate(work, 1):
+            target = copy / mutant.file
+            original = target.read_text()
+            _write_fresh(target, text)
+            try:
+                mutant.outcome, mutant.seconds = run_tests(copy, args.tests, args.timeout, args.pytest_arg)
+            finally:
+                _write_fresh(target, original)
+            _report(i, len(work), mutant)
 
 
 if __name__ == "__main__":
