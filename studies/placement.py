@@ -11,8 +11,6 @@ cannot reach with the IK's clearance from the robot's body.
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
 from studies.schema import StudyModel
@@ -77,13 +75,21 @@ def key_poses(study, task: str) -> list[tuple[str, np.ndarray]]:
     return out
 
 
+_CHECKED: set[tuple] = set()
+"""(study file, its mtime, study content, arm) already checked in this process: a study loads once per trial."""
+
+
 def check_reachable(study, model) -> None:
     """Raise StudyError naming the first key pose ``model``'s IK cannot reach with clearance (see module doc)."""
-    _check(study.path, study.path.stat().st_mtime_ns if study.path.exists() else 0, model.name, id(model), study, model)
+    key = (str(study.path), study.path.stat().st_mtime_ns if study.path.exists() else 0, hash(study.model.model_dump_json()),
+           str(model.description.source), model.name)
+    if key in _CHECKED:
+        return
+    _check(study, model, model.name)
+    _CHECKED.add(key)
 
 
-@functools.lru_cache(maxsize=32)
-def _check(path, mtime, robot, model_id, study, model) -> None:
+def _check(study, model, robot: str) -> None:
     from solver.errors import SolverError
     from solver.robot import IkSolver
     from solver.rotations import pose_from_pose6
