@@ -14,6 +14,7 @@ Output folder (default ``SESSION_DIR/analysis``)::
     tests.csv                   every ANOVA and t-test (ran or skipped, and why)
     missing.csv                 every gap in the data and how it was handled
     objective.png, subjective.png   Tukey boxplots with Figure 5's markers
+    codebook.csv, codebook.md   every file and column above: unit, definition; the study and software version
 """
 
 from __future__ import annotations
@@ -151,10 +152,13 @@ def analyze(session_dir: str | Path, out: str | Path | None = None, *, reference
         files.append(save_png(objective_figure(result), out / "objective.png"))
         if scales:
             files.append(save_png(subjective_figure(result), out / "subjective.png"))
+    from analysis.codebook import write_codebook
+
+    files += write_codebook(result, out)
     say("writing the report")
     from analysis.report import write_report
 
+    result.files = files  # the report lists them: every file is written before it
     files.append(write_report(result, out / "report.html"))
-    result.files = files
     say(f"done: {out / 'report.html'}")
     return result

@@ -1,7 +1,8 @@
 """Tukey boxplots like the paper's Figure 5 (matplotlib, Agg backend: no display needed).
 
 One panel per measure (a task's L, or a questionnaire scale), one box per condition (whiskers at
-1.5 IQR, outliers as points, every value drawn as a dot), and a bracket from the reference condition
+1.5 IQR) and every value drawn once as a jittered dot; an outlier (beyond the whiskers) is that same
+dot drawn as a hollow ring instead of a second mark. A bracket from the reference condition
 to each other condition whose corrected t-test p is below .10, marked ``†`` (p < .10), ``*`` (p < .05)
 or ``**`` (p < .01).
 """
@@ -17,6 +18,15 @@ from server.atomic_file import atomic_file
 
 WHISKERS = 1.5
 """Tukey's whiskers: 1.5 x the interquartile range."""
+
+
+def outliers(values: np.ndarray) -> np.ndarray:
+    """Which values lie beyond Tukey's whiskers (1.5 IQR past the quartiles, matplotlib's quartiles)."""
+    if len(values) == 0:
+        return np.zeros(0, dtype=bool)
+    q1, q3 = np.percentile(values, [25, 75])
+    iqr = q3 - q1
+    return (values < q1 - WHISKERS * iqr) | (values > q3 + WHISKERS * iqr)
 
 
 def _pyplot():
@@ -41,11 +51,14 @@ def boxplot_figure(panels: list[tuple[str, dict[str, list[float]], list[TestResu
         data = [np.asarray(groups[c], dtype=float) for c in conditions]
         positions = np.arange(1, len(conditions) + 1)
         drawn = [d if len(d) else np.array([np.nan]) for d in data]
-        ax.boxplot(drawn, positions=positions, whis=WHISKERS, widths=0.55, showfliers=True,
-                   medianprops={"color": "black"}, flierprops={"marker": "o", "markersize": 3})
+        ax.boxplot(drawn, positions=positions, whis=WHISKERS, widths=0.55, showfliers=False,
+                   medianprops={"color": "black"})
         for x, d in zip(positions, data):
             if len(d):
-                ax.scatter(x + rng.uniform(-0.12, 0.12, len(d)), d, s=9, alpha=0.6, color="tab:blue", zorder=3)
+                out = outliers(d)
+                xs = x + rng.uniform(-0.12, 0.12, len(d))
+                ax.scatter(xs[~out], d[~out], s=9, alpha=0.6, color="tab:blue", zorder=3, gid="values")
+                ax.scatter(xs[out], d[out], s=16, facecolors="none", edgecolors="tab:red", zorder=3, gid="outliers")
         ax.set_xticks(positions)
         ax.set_xticklabels([f"{labels.get(c, c)}\nn={len(d)}" for c, d in zip(conditions, data)], fontsize=7)
         ax.set_title(name, fontsize=9)

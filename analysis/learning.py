@@ -1,14 +1,13 @@
 """The learning measure of section 5.4 per participant and task: p_before (trial 1), p_after (last trial), L.
 
 ``L = (1 + p_after) / (1 + p_before)`` (DESIGN decision 8). ``p`` of a trial is the session's
-(:func:`server.summary.trial_rows`): ``((t_max - t) / t_max) * (s / s_max)`` for segment tasks,
-``((t_max - t) / t_max) * ((e_max - e) / e_max)`` (e clipped to e_max) for edge-hit tasks, with
-``t = t_max`` for a trial that timed out (and for an edge-hit task stopped before its laps were done).
+(:func:`server.summary.trial_rows`, which calls :func:`server.scoring.score_trial`: the one
+implementation, shared with the session's CSVs), by the study's rule for unfinished trials.
 
 Which attempt counts: a slot (participant, task, trial number) may have several attempts (an abort,
-an e-stop or a crash offers the slot again). The last *done* attempt (completed or timed out) counts;
-a slot with no done attempt is missing, and so is the participant's L for that task (reported, never
-imputed). Practice phases are not measured.
+an e-stop or a crash offers the slot again). The last *scored* attempt (completed, timed out or
+failed) counts; a slot with none is missing, and so is the participant's L for that task (reported,
+never imputed). Practice phases are not measured.
 """
 
 from __future__ import annotations
@@ -17,8 +16,10 @@ from dataclasses import asdict, dataclass
 
 from analysis.missing import Missing
 from analysis.session_data import SessionData
+from server.scoring import SCORED_STATES
 
-DONE_STATES = ("completed", "timed_out")
+DONE_STATES = tuple(sorted(SCORED_STATES))
+"""States whose attempt is scored (kept under its old name)."""
 
 
 @dataclass(frozen=True)
@@ -53,14 +54,14 @@ def slot_result(trials: list[dict], participant: str, task: str, number: int) ->
     """``(p, attempts, why missing)`` of one slot: the last done attempt's p (see the module docstring)."""
     attempts = [r for r in trials if r["participant"] == participant and r["task"] == task and r["kind"] == "trial"
                 and r["number"] == number]
-    done = [r for r in attempts if r["state"] in DONE_STATES and r["p"] is not None]
+    done = [r for r in attempts if r["scored"] and r["p"] is not None]
     if done:
         last = max(done, key=lambda r: r["attempt"])
         return float(last["p"]), len(attempts), ""
     if not attempts:
         return None, 0, f"trial {number} was never run"
     states = ", ".join(sorted({r["state"] for r in attempts}))
-    return None, len(attempts), f"trial {number} has no completed or timed-out attempt ({len(attempts)} attempt(s): {states})"
+    return None, len(attempts), f"trial {number} has no scored (completed, timed-out or failed) attempt ({len(attempts)} attempt(s): {states})"
 
 
 def learning_table(data: SessionData) -> tuple[list[LearningRow], list[Missing]]:
@@ -86,6 +87,6 @@ def learning_table(data: SessionData) -> tuple[list[LearningRow], list[Missing]]
                 notes.append("L missing: " + reasons)
             elif notes:
                 missing.append(Missing(f"L {task}", p.id, "aborted attempt(s) of trial 1 or 6",
-                                       "the last completed or timed-out attempt of the slot counts"))
+                                       "the last scored attempt of the slot counts"))
             rows.append(LearningRow(p.id, p.condition, task, before, after, L, n_before, n_after, "; ".join(notes)))
     return rows, missing

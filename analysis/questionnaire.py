@@ -1,8 +1,9 @@
 """Questionnaire scale scores and Cronbach's alpha (section 5.4; DESIGN decision 9).
 
 An inverted item is reversed as ``points + 1 - x`` (``8 - x`` on the 7-point scale) before anything
-else. A participant's scale score is the mean of the scale's *answered* items (a skipped item is left
-out, not imputed; a scale with no answered item is missing). Cronbach's alpha of a scale uses the
+else. A participant's scale score is the mean of the scale's *answered* items (an item answered "prefer
+not to answer", or skipped in a session of an older version, is left out, not imputed; a scale with
+no answered item is missing). Cronbach's alpha of a scale uses the
 complete cases only (participants who answered every item of it)::
 
     alpha = k / (k - 1) * (1 - sum_i var(item_i) / var(sum of items))     (sample variances, ddof = 1)
@@ -16,6 +17,7 @@ import numpy as np
 
 from analysis.missing import Missing
 from analysis.session_data import SessionData
+from server.questionnaire import DECLINED
 
 
 @dataclass(frozen=True)
@@ -52,11 +54,11 @@ def scales_of(data: SessionData) -> dict[str, list[int]]:
 
 
 def reversed_answers(data: SessionData, answers: list[int | None]) -> list[float]:
-    """The answers with inverted items reversed (``points + 1 - x``); NaN for skipped items."""
+    """The answers with inverted items reversed (``points + 1 - x``); NaN for declined or skipped items."""
     q = data.study.questionnaire
     out = []
     for item, value in zip(q.items, answers):
-        if value is None:
+        if value is None or value == DECLINED:
             out.append(float("nan"))
         else:
             out.append(float(q.points + 1 - value) if item.inverted else float(value))
@@ -91,12 +93,13 @@ def scale_scores(data: SessionData) -> tuple[list[dict], list[Reliability], list
             if answered == len(idx):
                 matrices[s].append(list(v))
             elif answered:
-                skipped = [f"q{i + 1}" for i in idx if not np.isfinite(values[i])]
-                missing.append(Missing(f"scale {s}", p.id, f"skipped item(s) {', '.join(skipped)}",
+                skipped = [f"q{i + 1}" + (" (prefer not to answer)" if answers[i] == DECLINED else " (skipped)")
+                           for i in idx if not np.isfinite(values[i])]
+                missing.append(Missing(f"scale {s}", p.id, f"unanswered item(s) {', '.join(skipped)}",
                                        f"scale score = mean of the {answered} answered item(s); "
                                        "left out of alpha (complete cases only)"))
             else:
-                missing.append(Missing(f"scale {s}", p.id, "every item of the scale skipped",
+                missing.append(Missing(f"scale {s}", p.id, "no item of the scale answered",
                                        "scale score missing; left out of this scale's tests and alpha"))
         rows.append(row)
     reliabilities = []

@@ -45,9 +45,17 @@ def _tests_table(tests) -> str:
         cls = "" if t.ran else ' class="skip"'
         n = ", ".join(f"{c} {k}" for c, k in t.n.items())
         stat = ("F" if t.test == "anova" else "t") + f" = {_f(t.statistic)}" if t.statistic is not None else "&ndash;"
+        if t.effect == "cohen_d" and t.effect_size is not None:
+            effect = f"d = {_f(t.effect_size, 2)} [{_f(t.ci95_low, 2)}, {_f(t.ci95_high, 2)}]"
+        elif t.effect == "eta_squared" and t.effect_size is not None:
+            effect = f"&eta;&sup2; = {_f(t.effect_size, 3)}"
+        else:
+            effect = "&ndash;"
         rows.append([f"<span{cls}>{_e(t.test)}</span>", _e(t.comparison), "ran" if t.ran else "skipped", stat, _e(t.df),
-                     _p(t.p), _p(t.p_corrected) if t.test == "t-test" else "", _e(t.stars), _e(n), _e(t.note)])
-    return _table(["test", "comparison", "status", "statistic", "df", "p", "p (Bonferroni)", "marker", "n", "note"], rows)
+                     _p(t.p), _p(t.p_corrected) if t.test == "t-test" else "", _e(t.stars), _e(t.direction), effect,
+                     _e(n), _e(t.note)])
+    return _table(["test", "comparison", "status", "statistic", "df", "p", "p (Bonferroni)", "marker", "direction",
+                   "effect size [95 % CI]", "n", "note"], rows)
 
 
 def _measure_section(result, measure: str, title: str, labels) -> str:
@@ -98,8 +106,8 @@ def write_report(result, path: Path) -> Path:
     withdrawn = Counter(p.condition for p in data.participants if p.status == "withdrawn")
     with_q = Counter(data.condition_of(pid) for pid in data.questionnaires)
     states = Counter(r["state"] for r in data.trials if r["kind"] == "trial")
-    early = [r for r in data.trials if r["kind"] == "trial" and r["state"] == "completed" and not r["finished"]
-             and r["proficiency"] == "segments"]
+    unfinished = [r for r in data.trials if r["scored"] and not r["finished"]]
+    rule = study.measures.unfinished_time
     h = [f"<!doctype html><html><head><meta charset='utf-8'><title>Study analysis: {_e(data.directory.name)}</title>"
          f"<style>{CSS}</style></head><body>",
          f"<h1>Study analysis: {_e(data.directory.name)}</h1>",
@@ -115,18 +123,27 @@ def write_report(result, path: Path) -> Path:
     h.append("<h2>Measures</h2><p>Per trial (section 5.4, DESIGN decision 8), t<sub>max</sub> the trial's time limit: "
              "p = ((t<sub>max</sub> &minus; t) / t<sub>max</sub>) &middot; (s / s<sub>max</sub>) for toy-on-peg and pouring, "
              "p = ((t<sub>max</sub> &minus; t) / t<sub>max</sub>) &middot; ((e<sub>max</sub> &minus; e) / e<sub>max</sub>) "
-             f"for stirring (e clipped to e<sub>max</sub> = {_e(study.measures.e_max)}). t is the completion time; "
-             "an unfinished trial (timed out, or an edge-hit task stopped before its laps were done) has t = t<sub>max</sub>. "
+             f"for stirring (e clipped to e<sub>max</sub> = {_e(study.measures.e_max)}). t of a finished trial (every "
+             "segment or lap done) is the time of its last segment. "
              f"p_before is trial 1, p_after trial {_e(study.trials_per_task)} (both direct control); "
-             "L = (1 + p_after) / (1 + p_before). Aborted, e-stopped or interrupted attempts do not count: the last "
-             "completed or timed-out attempt of a slot does; a slot without one is missing.</p>")
-    if early:
-        h.append(f"<p>{len(early)} segment-task trial(s) were stopped by the experimenter before every segment was done: "
-                 "they count at their stop time with the segments completed (server/summary.py's reading of "
-                 "decision 8, where only a timed-out trial is 'unfinished').</p>")
+             "L = (1 + p_after) / (1 + p_before). Scored attempts: completed, timed out, and failed (ended early "
+             "because the task failed, as the experimenter recorded it); aborted, e-stopped or interrupted attempts "
+             "do not count: the last scored attempt of a slot does; a slot without one is missing.</p>")
+    rule_text = {"t_max": "<b>t_max</b>: an unfinished trial has no completion time, so t = t<sub>max</sub> and p = 0 "
+                          "(no reward for failing fast; DESIGN decision 8, the default)",
+                 "end_time": "<b>end_time</b>: an unfinished trial's t is the time it ended, so s / s<sub>max</sub> "
+                             "counts as partial credit"}[rule]
+    h.append(f"<p>Rule for unfinished trials (study setting <code>measures.unfinished_time</code>) that produced every "
+             f"number below: {rule_text}. {len(unfinished)} scored trial attempt(s) were unfinished. Their raw end "
+             "time, segments and edge hits are in trials.csv, so the other reading can be recomputed.</p>")
     h.append(f"<p>Tests (DESIGN decision 9): one-way ANOVA per measure over the conditions (scipy.stats.f_oneway); "
              f"{_e(result.reference)} against each other condition by Student's t-test (scipy.stats.ttest_ind, "
              "equal variances), p multiplied by the number of planned comparisons (Bonferroni) and capped at 1. "
+             f"Direction: t = {_e(result.reference)} minus the other condition, so t &gt; 0 (and Cohen's d &gt; 0) when "
+             f"{_e(result.reference)}'s mean is higher. Effect sizes: Cohen's d (pooled SD) with its 95 % confidence "
+             "interval d &plusmn; t<sub>.975, df</sub> &middot; sqrt((n1 + n2) / (n1 n2) + d&sup2; / (2 (n1 + n2))) per "
+             "comparison; &eta;&sup2; = SS<sub>between</sub> / SS<sub>total</sub> per ANOVA. Numbers are rounded for "
+             "display only: the CSV tables hold them at full precision. "
              f"Groups with n &lt; {MIN_GROUP_N} are left out of the tests of that measure. "
              "Markers: &dagger; p &lt; .10, * p &lt; .05, ** p &lt; .01 (corrected).</p>")
     h.append("<h2>Objective: learning per task</h2>")
@@ -137,7 +154,8 @@ def write_report(result, path: Path) -> Path:
     if study.questionnaire is not None:
         inverted = [f"q{i + 1}" for i, it in enumerate(study.questionnaire.items) if it.inverted]
         h.append(f"<p>Scale score: mean of the scale's answered items; inverted item(s) {_e(', '.join(inverted) or 'none')} "
-                 f"reversed as {study.questionnaire.points + 1} &minus; x. A skipped item is left out of the score "
+                 f"reversed as {study.questionnaire.points + 1} &minus; x. An item answered 'prefer not to answer' (or skipped, "
+                 "in sessions of older versions) is left out of the score "
                  "(not imputed); Cronbach's alpha uses complete cases only.</p>")
         h.append(_table(["scale", "items", "complete cases", "Cronbach's alpha", "note"],
                         [[_e(r.scale), _e(r.items), _e(r.complete_cases), _f(r.alpha), _e(r.note)] for r in result.reliability]))
@@ -150,8 +168,10 @@ def write_report(result, path: Path) -> Path:
                         [[_e(m.measure), _e(m.participant), _e(m.reason), _e(m.handling)] for m in result.missing]))
     else:
         h.append("<p>Nothing was missing.</p>")
-    h.append("<h2>Files</h2><ul>" + "".join(f'<li><a href="{_e(f.name)}">{_e(f.name)}</a></li>' for f in result.files
-                                             if f.parent == out) + "</ul>")
+    files = [f for f in result.files if f.parent == out] + [path]
+    h.append("<h2>Files</h2><p>What each file and column holds: <a href=\"codebook.md\">codebook.md</a> "
+             "(and codebook.csv).</p><ul>" + "".join(f'<li><a href="{_e(f.name)}">{_e(f.name)}</a></li>' for f in files)
+             + "</ul>")
     h.append("</body></html>")
     write_atomic(path, "\n".join(h))
     return path

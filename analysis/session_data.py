@@ -50,6 +50,8 @@ class SessionData:
     pilot: dict | None = None
     """The contents of ``pilot.json`` when the session was simulated by ``sdc pilot``; None for real data."""
     notes: list[dict] = field(default_factory=list)
+    meta: dict[str, str] = field(default_factory=dict)
+    """The session's ``meta`` table (study file, its SHA-256, the software version that created it, ...)."""
 
     @property
     def conditions(self) -> list[str]:
@@ -100,4 +102,4 @@ def load_session(directory: str | Path) -> SessionData:
         except (OSError, ValueError) as exc:
             raise AnalysisError(f"{pilot_path} is not valid JSON: {exc}") from None
     return SessionData(directory.resolve(), study, participants, trials, questionnaires, int(meta["session_seed"]),
-                       pilot, notes)
+                       pilot, notes, meta)

@@ -7,6 +7,15 @@ planned comparisons (3 with four conditions: Bonferroni) and capped at 1. The co
 the number of *planned* comparisons even when one of them is skipped, so a missing group never
 makes the others look stronger.
 
+Direction: t is computed as reference minus other (``ttest_ind(reference, other)``), so t > 0 when the
+reference group's mean is higher; every t-test row says so in ``direction``.
+
+Effect sizes: per t-test Cohen's d = (mean_ref - mean_other) / s_pooled (s_pooled from both groups'
+sample variances, ddof 1; the same sign as t) with its 95 % confidence interval
+d +- t_{0.975, n1+n2-2} * sqrt((n1 + n2) / (n1 n2) + d^2 / (2 (n1 + n2))) (the normal-theory interval
+of R's effsize::cohen.d with noncentral = FALSE, and pingouin's compute_esci); per ANOVA eta squared =
+SS_between / SS_total (for one factor equal to partial eta squared).
+
 Missing data: only observed values enter (no imputation). A group with fewer than 2 values is left
 out of every test of that measure (reported); the ANOVA needs at least 2 remaining groups, a t-test
 both of its groups. A test whose statistic is not finite (no variance at all) is reported as such.
@@ -55,6 +64,14 @@ class TestResult:
     n: dict = field(default_factory=dict)
     """Condition -> n of the values that entered."""
     note: str = ""
+    direction: str = ""
+    """t-tests: ``t > 0: sdc mean > svf mean`` (the sign convention of t and d)."""
+    effect: str = ""
+    """``cohen_d`` (t-test) or ``eta_squared`` (ANOVA)."""
+    effect_size: float | None = None
+    ci95_low: float | None = None
+    """95 % confidence interval of Cohen's d (t-tests only)."""
+    ci95_high: float | None = None
 
     @property
     def stars(self) -> str:
@@ -62,7 +79,8 @@ class TestResult:
         return significance_marker(self.p_corrected)
 
 
-TEST_COLUMNS = ["measure", "test", "comparison", "ran", "statistic", "df", "p", "p_corrected", "marker", "n", "note"]
+TEST_COLUMNS = ["measure", "test", "comparison", "ran", "statistic", "df", "p", "p_corrected", "marker", "direction",
+                "effect", "effect_size", "ci95_low", "ci95_high", "n", "note"]
 
 
 def significance_marker(p: float | None) -> str:
@@ -85,6 +103,31 @@ def _finite(x) -> float | None:
     return x if math.isfinite(x) else None
 
 
+def eta_squared(groups: list[np.ndarray]) -> float | None:
+    """SS_between / SS_total of a one-way layout; None when there is no variance at all."""
+    allv = np.concatenate(groups)
+    grand = allv.mean()
+    ss_total = float(np.sum((allv - grand) ** 2))
+    if ss_total == 0.0:
+        return None
+    ss_between = float(sum(len(g) * (g.mean() - grand) ** 2 for g in groups))
+    return ss_between / ss_total
+
+
+def cohens_d(a: np.ndarray, b: np.ndarray) -> tuple[float | None, float | None, float | None]:
+    """``(d, ci95_low, ci95_high)`` of two independent groups (see the module docstring); Nones without variance."""
+    from scipy import stats
+
+    n1, n2 = len(a), len(b)
+    pooled = math.sqrt(((n1 - 1) * np.var(a, ddof=1) + (n2 - 1) * np.var(b, ddof=1)) / (n1 + n2 - 2))
+    if pooled == 0.0:
+        return None, None, None
+    d = float((a.mean() - b.mean()) / pooled)
+    se = math.sqrt((n1 + n2) / (n1 * n2) + d * d / (2 * (n1 + n2)))
+    crit = float(stats.t.ppf(0.975, n1 + n2 - 2))
+    return d, d - crit * se, d + crit * se
+
+
 def compare_conditions(measure: str, groups: dict[str, list[float]], reference: str = "sdc") -> list[TestResult]:
     """The ANOVA and the reference-vs-other t-tests of one measure (``groups``: condition -> values, in order)."""
     ns = {c: len(v) for c, v in groups.items()}
@@ -104,7 +147,8 @@ def compare_conditions(measure: str, groups: dict[str, list[float]], reference: 
         F, p = _finite(res.statistic), _finite(res.pvalue)
         note = left_out if F is not None else "; ".join(x for x in (left_out, "F not finite (no variance)") if x)
         results.append(TestResult(measure, "anova", ", ".join(usable), True, F, df, p, p,
-                                  {c: len(v) for c, v in usable.items()}, note))
+                                  {c: len(v) for c, v in usable.items()}, note, effect="eta_squared",
+                                  effect_size=eta_squared(list(usable.values()))))
     else:
         results.append(TestResult(measure, "anova", comparison, False, n=ns,
                                   note=f"skipped: {len(usable)} group(s) with n >= {MIN_GROUP_N}, needs 2"
@@ -126,7 +170,10 @@ def compare_conditions(measure: str, groups: dict[str, list[float]], reference: 
             res = stats.ttest_ind(usable[reference], usable[other], equal_var=True)
         t, p = _finite(res.statistic), _finite(res.pvalue)
         df = len(usable[reference]) + len(usable[other]) - 2
+        d, lo, hi = cohens_d(usable[reference], usable[other])
         results.append(TestResult(measure, "t-test", pair, True, t, str(df), p,
                                   None if p is None else min(1.0, p * m), pair_n,
-                                  f"Bonferroni x{m}" + ("" if t is not None else "; t not finite (no variance)")))
+                                  f"Bonferroni x{m}" + ("" if t is not None else "; t not finite (no variance)"),
+                                  direction=f"t > 0: {reference} mean > {other} mean", effect="cohen_d",
+                                  effect_size=d, ci95_low=lo, ci95_high=hi))
     return results

@@ -1,23 +1,18 @@
-"""CSV tables of an analysis (plain ``csv``: one header row, empty cell = missing)."""
+"""CSV tables of an analysis (plain ``csv``: one header row, empty cell = missing; floats at full precision)."""
 
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 from typing import Iterable
 
 from server.atomic_file import atomic_file
+from server.summary import csv_cell
 
 
 def _cell(value):
-    if value is None:
-        return ""
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if isinstance(value, dict):
-        return json.dumps(value, sort_keys=True)
-    return value
+    # repr of a float round-trips exactly: the table holds what was computed, rounding is for display only.
+    return csv_cell(value)
 
 
 def write_csv(path: str | Path, columns: list[str], rows: Iterable[dict]) -> Path:

@@ -15,10 +15,14 @@ from pathlib import Path
 
 from server.errors import ImmutableTrialError, SessionError
 
-SCHEMA_VERSION = 1
-"""Stored in ``PRAGMA user_version``; a newer file is refused, an older one migrated."""
+SCHEMA_VERSION = 2
+"""Stored in ``PRAGMA user_version``; a newer file is refused, an older one migrated (:func:`_migrate`).
 
-_FINAL_STATES = "('completed','timed_out','aborted','estopped','interrupted')"
+Versions: 1 the first; 2 adds the trial state ``failed`` (ended early because the task failed) and the
+column ``trials.practice`` (``free_space`` or ``task``)."""
+
+_FINAL_STATES = "('completed','timed_out','failed','aborted','estopped','interrupted')"
+_STATES = "('pending','countdown','running','completed','timed_out','failed','aborted','estopped','interrupted')"
 
 SCHEMA = f"""
 CREATE TABLE meta (
@@ -44,17 +48,18 @@ CREATE TABLE trials (
     task_index         INTEGER NOT NULL,
     number             INTEGER NOT NULL,           -- 0 practice, 1..n trials
     kind               TEXT NOT NULL CHECK (kind IN ('practice', 'trial')),
+    practice           TEXT CHECK (practice IN ('free_space', 'task')),  -- practice rows: which kind; NULL: a trial
+                                                                         -- (or a practice row of schema 1)
     attempt            INTEGER NOT NULL,           -- 1, 2, ... (a new one after abort / e-stop / crash)
     controller         TEXT NOT NULL,
     parameters         TEXT NOT NULL,              -- JSON object
     time_limit_s       REAL NOT NULL,
     countdown_s        REAL NOT NULL,
-    state              TEXT NOT NULL CHECK (state IN ('pending','countdown','running','completed',
-                                                      'timed_out','aborted','estopped','interrupted')),
+    state              TEXT NOT NULL CHECK (state IN {_STATES}),
     end_reason         TEXT,
     countdown_unix_ns  INTEGER,
     started_unix_ns    INTEGER,
-    ended_unix_ns      INTEGER,
+    ended_unix_ns      INTEGER,                    -- interrupted: the last sign of the trial (event or log)
     elapsed_s          REAL,                       -- time in control (s), clipped to time_limit_s
     finish_s           REAL,                       -- time of the last segment when all were completed (s)
     segments_completed INTEGER NOT NULL DEFAULT 0,
@@ -143,7 +148,8 @@ class SessionDatabase:
             raise SessionError(f"{self.path} has schema version {version}; this build reads up to {SCHEMA_VERSION} (upgrade the lab software)")
         if version < 1:
             raise SessionError(f"{self.path} has no session schema (user_version {version})")
-        # Migrations from older versions go here when SCHEMA_VERSION grows.
+        if version < SCHEMA_VERSION:
+            _migrate(self.conn, version)
 
     @contextlib.contextmanager
     def transaction(self):
@@ -196,6 +202,48 @@ class _Cursor:
             if "immutable" in str(exc):
                 raise ImmutableTrialError(str(exc)) from None
             raise
+
+
+def _table_statement(name: str) -> str:
+    """The CREATE TABLE statement of table ``name`` in :data:`SCHEMA`."""
+    return next(st for st in _split_sql(SCHEMA) if st.startswith(f"CREATE TABLE {name} ("))
+
+
+def _migrate(conn: sqlite3.Connection, version: int) -> None:
+    """Bring a file of schema ``version`` to :data:`SCHEMA_VERSION` in one transaction (all or nothing).
+
+    1 -> 2: the trials table gets the state ``failed`` in its CHECK constraint and the column ``practice``
+    (NULL in the copied rows: schema 1 did not record the practice's kind). SQLite cannot alter a
+    constraint, so the table is rebuilt as its documentation prescribes (foreign keys off, new table,
+    copy, drop, rename, indexes and triggers again, foreign_key_check). Every row is kept as it was.
+    """
+    conn.execute("PRAGMA foreign_keys=OFF")  # a no-op inside a transaction: set before BEGIN
+    try:
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            if version < 2:
+                triggers = [r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'trigger'")]
+                for name in triggers:
+                    conn.execute(f"DROP TRIGGER {name}")
+                conn.execute("DROP INDEX IF EXISTS one_active_trial")
+                conn.execute(_table_statement("trials").replace("CREATE TABLE trials", "CREATE TABLE trials_v2", 1))
+                columns = ", ".join(r[1] for r in conn.execute("PRAGMA table_info(trials)"))
+                conn.execute(f"INSERT INTO trials_v2 ({columns}) SELECT {columns} FROM trials")
+                conn.execute("DROP TABLE trials")
+                conn.execute("ALTER TABLE trials_v2 RENAME TO trials")
+                for statement in _split_sql(SCHEMA):
+                    if statement.startswith(("CREATE TRIGGER", "CREATE UNIQUE INDEX")):
+                        conn.execute(statement)
+            bad = conn.execute("PRAGMA foreign_key_check").fetchall()
+            if bad:
+                raise SessionError(f"migration from schema {version} left foreign-key violations: {bad[:5]}")
+            conn.execute(f"PRAGMA user_version={SCHEMA_VERSION}")
+        except BaseException:
+            conn.execute("ROLLBACK")
+            raise
+        conn.execute("COMMIT")
+    finally:
+        conn.execute("PRAGMA foreign_keys=ON")
 
 
 def _split_sql(script: str) -> list[str]:

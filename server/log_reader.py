@@ -103,3 +103,9 @@ def _read_recovering(path: Path) -> TrialLog:
                     break
     log.messages.sort(key=lambda m: m.log_time)
     return log
+
+
+def last_log_time_ns(path: str | Path) -> int | None:
+    """The log time (Unix ns) of the last complete message of the MCAP at ``path``; None if it holds none."""
+    messages = read_trial_log(path).messages
+    return max((m.log_time for m in messages), default=None)

@@ -1,10 +1,15 @@
-"""A participant's trial sequence: per task a practice phase, then the condition's schedule.
+"""A participant's trial sequence: the practice phase(s), then per task the condition's schedule.
 
-Per task (in the participant's task order): ``practice`` (number 0, direct mimicry, up to
-``practice_max_s``), then trials 1..``trials_per_task`` whose controllers are the condition's schedule
-(the paper's: first and last direct, the training trials between), each up to ``trial_time_limit_s``.
-With ``practice="once"`` (the paper's section 5.3 reading: one practice phase before the first task)
-only the first task has a practice phase; ``"none"`` drops it.
+Per task (in the participant's task order): trials 1..``trials_per_task`` whose controllers are the
+condition's schedule (the paper's: first and last direct, the training trials between), each up to
+``trial_time_limit_s``. The practice phase (number 0, direct mimicry, up to ``practice_max_s``):
+
+- ``once`` (the paper's section 5.3, the study's default): one free-space practice before the first
+  task: the arm follows the hand with no task segments (an empty water bottle); only the experimenter
+  or the time limit ends it.
+- ``per_task``: a practice phase before every task on that task's segments, which restart whenever
+  they are all done, until the experimenter or the time limit ends it.
+- ``none``: no practice.
 """
 
 from __future__ import annotations
@@ -37,16 +42,26 @@ class TrialSlot:
     """Automatic stop after this long in control (s)."""
     countdown_s: float = 5.0
     """Countdown before control starts (s)."""
+    practice: Literal["free_space", "task"] | None = None
+    """The practice phase's kind (see the module docstring); None for a trial."""
 
     @property
     def label(self) -> str:
-        """``'practice of stirring'`` or ``'trial 3 of stirring'``."""
-        return f"practice of {self.task}" if self.kind == "practice" else f"trial {self.number} of {self.task}"
+        """``'practice (free space)'``, ``'practice of stirring'`` or ``'trial 3 of stirring'``."""
+        return slot_label(self.kind, self.practice, self.task, self.number)
+
+
+def slot_label(kind: str, practice: str | None, task: str, number: int) -> str:
+    """How the console and the messages name a slot or an attempt of it."""
+    if kind != "practice":
+        return f"trial {number} of {task}"
+    return "practice (free space)" if practice == "free_space" else f"practice of {task}"
 
 
 def build_plan(study: Study, condition: str, task_order: tuple[str, ...] | list[str],
-               practice: PracticeMode = "per_task") -> list[TrialSlot]:
-    """Every slot of a participant in order (see the module docstring)."""
+               practice: PracticeMode | None = None) -> list[TrialSlot]:
+    """Every slot of a participant in order (see the module docstring); ``practice`` None: the study's."""
+    practice = study.model.practice if practice is None else practice
     if practice not in PRACTICE_MODES:
         raise ValueError(f"practice mode {practice!r} is unknown; known: {', '.join(PRACTICE_MODES)}")
     m = study.model
@@ -54,7 +69,8 @@ def build_plan(study: Study, condition: str, task_order: tuple[str, ...] | list[
     for i, task in enumerate(task_order):
         study.task(task)  # validates the name
         if practice == "per_task" or (practice == "once" and i == 0):
-            slots.append(TrialSlot(task, i, 0, "practice", "direct", {}, float(m.practice_max_s), float(m.countdown_s)))
+            slots.append(TrialSlot(task, i, 0, "practice", "direct", {}, float(m.practice_max_s), float(m.countdown_s),
+                                   "free_space" if practice == "once" else "task"))
         for number in range(1, m.trials_per_task + 1):
             setting = study.trial_setting(condition, number)
             slots.append(TrialSlot(task, i, number, "trial", setting.controller, dict(setting.params()),

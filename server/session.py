@@ -4,21 +4,26 @@
     p = session.register_participant("P07")          # condition and task order by balanced randomization
     trial = session.start("P07")                     # the next trial: countdown (5 s), then control
     session.tick()                                   # call often (or start_ticker()): countdown end, time limit
-    session.mark_segment()                           # what the rig cannot detect
-    session.stop()                                   # or abort() / estop(); the limit stops it by itself
+    session.mark_segment()                           # what the rig cannot detect; the last one completes it
+    session.fail("the block fell off the table")     # ended early, scored as unfinished; or abort() (repeated,
+                                                     # not scored) / estop(); the time limit stops it by itself
+    session.stop()                                   # ends a practice phase (or a trial whose segments are done)
     session.submit_questionnaire("P07", [5, 6, 4, 4, 5, 6, 6, 5, 2, 6])
 
 Everything is written to the database before the call returns (one transaction per change), so a
 crash at any moment resumes at the same trial: :meth:`Session.open` marks a trial that was in its
-countdown or running as ``interrupted`` (its partial MCAP log kept) and offers the same slot again.
+countdown or running as ``interrupted`` (its partial MCAP log kept; its end time the last sign of it in
+the database or the log; a ``trial.interrupted`` event) and offers the same slot again.
+:meth:`Session.interrupt` does the same live (a rig process lost mid-trial).
 
 With a ``transport`` the session publishes :class:`bus.TrialControl` on ``trial/control``
 (``start`` when control starts, i.e. at the end of the countdown; ``stop``/``abort``/``estop``;
 ``reset``) and its events on ``events``, and accepts the rig's ``segment.complete`` and ``edge.hit``
 events (the solver node's kinds) for the running trial. ``start`` carries ``task``, ``trial`` (1..n,
-as the solver node reads it), ``condition``, ``participant``, ``controller`` and ``parameters``; the
-practice phase is sent as trial 1 of condition ``direct`` (direct mimicry), since TrialControl has no
-practice field.
+as the solver node reads it), ``condition``, ``participant``, ``controller`` and ``parameters``; a
+practice phase is sent as trial 0 with ``practice`` (``free_space`` or ``task``) and controller
+``direct``. During practice the rig's segment and edge events are stored as ``practice.segment`` and
+``practice.edge_hit`` trial events (they count for nothing).
 """
 
 from __future__ import annotations
@@ -52,6 +57,7 @@ from server.schedule import PRACTICE_MODES, PracticeMode, TrialSlot, build_plan
 from server.summary import summary_tables, write_atomic
 from server.trial_info import TrialInfo
 from server.trial_machine import ACTIVE, DONE, TrialState, TrialTimer, check_transition
+from server.version import software_version
 
 log = logging.getLogger("server.session")
 
@@ -63,8 +69,14 @@ RIG_TRIAL_INTERRUPTED = "trial.interrupted"
 """Event kind the solver publishes when a process the trial needs was lost (it stopped commanding)."""
 
 SERVER_EVENT_KINDS = ("trial.countdown", "trial.start", "trial.segment", "trial.edge_hit", "trial.stop",
-                      "trial.timeout", "trial.abort", "trial.estop", "trial.note", "trial.interrupted")
-"""Kinds of the events the session records (and publishes)."""
+                      "trial.timeout", "trial.fail", "trial.abort", "trial.estop", "trial.note", "trial.interrupted",
+                      "practice.segment", "practice.edge_hit")
+"""Kinds of the events the session records (and publishes).
+
+``trial.interrupted`` (published on ``events`` and stored as a trial event) has the detail
+``{"participant", "task", "trial", "attempt", "trial_id", "reason", "peer", "found_after_restart",
+"elapsed_s"}``: ``reason`` a sentence, ``peer`` the lost rig process (``<role>/<name>``, or None),
+``found_after_restart`` True when :meth:`Session.open` found the trial after a crash."""
 
 RecorderFactory = Callable[[Path, dict], TrialRecorder]
 
@@ -81,6 +93,8 @@ class _Active:
     segments: int = 0
     edge_hits: int = 0
     finish_s: float | None = None
+    practice_segments: int = 0
+    """Segments the rig completed during a per-task practice (they restart; stored as events only)."""
 
 
 class Session:
@@ -127,16 +141,18 @@ class Session:
 
     @classmethod
     def create(cls, directory: str | Path, study: str | Path | Study = DEFAULT_STUDY, *, seed: int | None = None,
-               practice: PracticeMode = "per_task", rig: str = "default", **options) -> "Session":
+               practice: PracticeMode | None = None, rig: str = "default", **options) -> "Session":
         """A new session in ``directory`` (created if needed; must not hold a session yet).
 
         ``study``: a name in ``studies/``, a path to a study file, or a loaded Study. ``seed``: the session
-        seed (random when None; always stored). ``practice``: ``per_task`` (default), ``once`` or ``none``.
+        seed (random when None; always stored). ``practice``: ``once``, ``per_task`` or ``none`` (None: the
+        study's ``practice``, ``once`` in the paper's study; see :mod:`server.schedule`).
         ``options``: as for :meth:`open`.
         """
+        study_obj = study if isinstance(study, Study) else load_study(study)
+        practice = study_obj.model.practice if practice is None else practice
         if practice not in PRACTICE_MODES:
             raise SessionError(f"practice mode {practice!r} is unknown; known: {', '.join(PRACTICE_MODES)}")
-        study_obj = study if isinstance(study, Study) else load_study(study)
         _check_study_names(study_obj)
         RigKeys(rig)
         directory = Path(directory)
@@ -158,8 +174,9 @@ class Session:
             "practice": practice,
             "rig": rig,
             "created_unix_ns": str(time.time_ns()),
-            "measures": dumps({"e_max": m.measures.e_max,
+            "measures": dumps({"e_max": m.measures.e_max, "unfinished_time": m.measures.unfinished_time,
                                "proficiency": {name: t.proficiency for name, t in m.tasks.items()}}),
+            "software_version": software_version(),
             "questionnaire_items": dumps([] if m.questionnaire is None else
                                          [it.model_dump(mode="json") for it in m.questionnaire.items]),
         }
@@ -371,10 +388,10 @@ class Session:
         segments_total = 0 if slot.kind == "practice" else len(self.study.task(slot.task).segments)
         with self.db.transaction() as c:
             cur = c.execute(
-                """INSERT INTO trials (participant, task, task_index, number, kind, attempt, controller, parameters,
-                   time_limit_s, countdown_s, state, segments_total, log_path)
-                   VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'pending', ?, ?)""",
-                (p.id, slot.task, slot.task_index, slot.number, slot.kind, attempt, slot.controller,
+                """INSERT INTO trials (participant, task, task_index, number, kind, practice, attempt, controller,
+                   parameters, time_limit_s, countdown_s, state, segments_total, log_path)
+                   VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'pending', ?, ?)""",
+                (p.id, slot.task, slot.task_index, slot.number, slot.kind, slot.practice, attempt, slot.controller,
                  dumps(slot.parameters), slot.time_limit_s, slot.countdown_s, segments_total, relpath),
             )
             trial_id = cur.lastrowid
@@ -385,7 +402,7 @@ class Session:
         try:
             recorder = self._recorder_factory(paths.resolve_relpath(self.directory, relpath), {
                 "participant": p.id, "condition": p.condition, "task": slot.task, "number": slot.number,
-                "kind": slot.kind, "attempt": attempt, "controller": slot.controller,
+                "kind": slot.kind, "practice": slot.practice or "", "attempt": attempt, "controller": slot.controller,
                 "parameters": json.dumps(slot.parameters), "trial_id": trial_id, "study": self.study.model.name,
                 "session_seed": self.seed, "participant_seed": p.seed,
             })
@@ -437,13 +454,51 @@ class Session:
         self._event("trial.start", at, f"{a.info.label}: control starts", time_limit_s=a.timer.time_limit_s)
 
     def stop(self, reason: str = "experimenter") -> TrialInfo:
-        """End the running trial as completed (its time is now; segments and edge hits as counted)."""
+        """End the running practice phase, or a trial whose segments are all done, as completed.
+
+        A trial with segments still to do is refused: say what happened instead (:meth:`mark_segment`
+        for what the rig could not see, :meth:`fail` when the task failed, :meth:`abort` to repeat it).
+        """
         with self._lock:
             self.tick()
             a = self._require_active("stop")
             if a.state != TrialState.RUNNING:
                 raise TrialStateError(f"cannot stop {a.info.label}: it is {a.state.value} (abort it instead)")
+            if a.info.kind == "trial" and a.segments < a.info.segments_total:
+                raise TrialStateError(
+                    f"cannot end {a.info.label} as completed: {a.segments} of {a.info.segments_total} segments are done; "
+                    "mark the segments the rig could not see, end it as failed (the task failed: scored as unfinished) "
+                    "or abort it (repeated, not scored)")
             return self._end(TrialState.COMPLETED, reason, self.clock.now())
+
+    def fail(self, reason: str = "experimenter: the task failed") -> TrialInfo:
+        """End the running trial early because the task failed (e.g. the block fell off the table).
+
+        The attempt is scored as unfinished (the study's ``measures.unfinished_time``, :mod:`server.scoring`).
+        """
+        with self._lock:
+            self.tick()
+            a = self._require_active("end as failed")
+            if a.info.kind != "trial":
+                raise TrialStateError(f"cannot end {a.info.label} as failed: a practice phase is not scored (stop it)")
+            if a.state != TrialState.RUNNING:
+                raise TrialStateError(f"cannot end {a.info.label} as failed: it is {a.state.value} (abort it instead)")
+            return self._end(TrialState.FAILED, reason, self.clock.now())
+
+    def interrupt(self, reason: str, *, peer: str | None = None) -> TrialInfo | None:
+        """End the trial in progress as ``interrupted`` (the slot is offered again): a rig process was lost.
+
+        ``reason``: a sentence for the experimenter; ``peer``: the lost process (``<role>/<name>``).
+        Publishes and stores ``trial.interrupted`` (detail in :data:`SERVER_EVENT_KINDS`). None when no
+        trial is in progress.
+        """
+        with self._lock:
+            if self._closed:
+                return None
+            self.tick()
+            if self._active is None:
+                return None
+            return self._end(TrialState.INTERRUPTED, str(reason), self.clock.now(), verb="interrupt", peer=peer)
 
     def abort(self, reason: str = "experimenter") -> TrialInfo:
         """End the trial in progress as aborted; the same slot is offered again."""
@@ -463,13 +518,6 @@ class Session:
                 return None
             return self._end(TrialState.ESTOPPED, reason, self.clock.now(), verb="e-stop")
 
-    def interrupt(self, reason: str) -> TrialInfo | None:
-        """End the trial in progress as interrupted (a rig process it needs was lost); None when none runs."""
-        with self._lock:
-            if self._closed or self._active is None:
-                return None
-            return self._end(TrialState.INTERRUPTED, reason, self.clock.now(), verb="mark as interrupted")
-
     def reset_estop(self) -> None:
         """Publish ``reset`` on ``trial/control`` (releases the Hubo bridge's e-stop latch)."""
         with self._lock:
@@ -482,26 +530,34 @@ class Session:
             raise TrialStateError(f"cannot {verb}: no trial is in progress")
         return self._active
 
-    def _end(self, state: TrialState, reason: str, at: float, *, verb: str | None = None) -> TrialInfo:
+    def _end(self, state: TrialState, reason: str, at: float, *, verb: str | None = None,
+             peer: str | None = None) -> TrialInfo:
         a = self._require_active(verb or "end the trial")
         check_transition(a.info.label, a.state, state)
         elapsed = a.timer.elapsed(at)
         with self.db.transaction() as c:
+            if state == TrialState.INTERRUPTED:
+                c.execute("INSERT INTO trial_events (trial_id, kind, source, trial_time_s, unix_ns, detail) VALUES (?, ?, ?, ?, ?, ?)",
+                          (a.info.id, "trial.interrupted", self.source, elapsed if a.timer.started_at is not None else None,
+                           self._wall_at(at), dumps(_interrupted_detail(a.info, reason, peer, False, elapsed))))
             c.execute(
                 """UPDATE trials SET state = ?, end_reason = ?, ended_unix_ns = ?, elapsed_s = ?, finish_s = ?,
                    segments_completed = ?, edge_hits = ? WHERE id = ?""",
                 (state.value, str(reason)[:1000], self._wall_at(at), elapsed if a.timer.started_at is not None else 0.0,
                  a.finish_s, a.segments, a.edge_hits, a.info.id),
             )
-        kind = {TrialState.COMPLETED: "trial.stop", TrialState.TIMED_OUT: "trial.timeout",
+        kind = {TrialState.COMPLETED: "trial.stop", TrialState.TIMED_OUT: "trial.timeout", TrialState.FAILED: "trial.fail",
                 TrialState.ABORTED: "trial.abort", TrialState.ESTOPPED: "trial.estop",
                 TrialState.INTERRUPTED: "trial.interrupted"}[state]
-        action = {TrialState.COMPLETED: "stop", TrialState.TIMED_OUT: "stop", TrialState.ABORTED: "abort",
-                  TrialState.ESTOPPED: "estop", TrialState.INTERRUPTED: "abort"}[state]
+        action = {TrialState.COMPLETED: "stop", TrialState.TIMED_OUT: "stop", TrialState.FAILED: "stop",
+                  TrialState.ABORTED: "abort", TrialState.ESTOPPED: "estop", TrialState.INTERRUPTED: "abort"}[state]
         self._control(action, a.info, a.condition)
-        self._event(kind, at, f"{a.info.label}: {state.value} ({reason})",
-                    level="warning" if state in (TrialState.ESTOPPED, TrialState.INTERRUPTED) else "info",
-                    state=state.value, reason=str(reason)[:200], elapsed_s=elapsed)
+        warn = state in (TrialState.ESTOPPED, TrialState.INTERRUPTED)
+        if state == TrialState.INTERRUPTED:
+            detail = _interrupted_detail(a.info, reason, peer, False, elapsed)
+        else:
+            detail = {"state": state.value, "reason": str(reason)[:200], "elapsed_s": elapsed}
+        self._event(kind, at, f"{a.info.label}: {state.value} ({reason})", level="warning" if warn else "info", **detail)
         info = self.trial(a.info.id)
         self._active = None
         if a.recorder is not None:
@@ -536,7 +592,7 @@ class Session:
         a = self._running_for("mark a segment", at)
         total = a.info.segments_total
         if total == 0:
-            raise TrialStateError(f"cannot mark a segment in {a.info.label}: the practice phase has no segments")
+            raise TrialStateError(f"cannot mark a segment in {a.info.label}: a practice phase is not scored")
         if a.segments >= total:
             raise TrialStateError(f"cannot mark a segment in {a.info.label}: all {total} segments are already complete")
         if segment is not None and segment != a.segments:
@@ -565,6 +621,20 @@ class Session:
         self._event("trial.edge_hit", at, f"{a.info.label}: edge hit {a.edge_hits} ({source})", count=a.edge_hits,
                     source_of_mark=source, trial_time_s=t)
         return a.info
+
+    def _practice_event(self, a: _Active, event: Event, source: str, at: float) -> None:
+        """A rig segment or edge hit during practice: stored and published as a practice event (not scored)."""
+        t = a.timer.elapsed(at)
+        if event.kind == RIG_SEGMENT_COMPLETE:
+            a.practice_segments += 1
+            kind, detail = "practice.segment", {"name": event.detail.get("name"), "completed": a.practice_segments}
+        else:
+            kind, detail = "practice.edge_hit", {}
+        with self.db.transaction() as c:
+            c.execute("INSERT INTO trial_events (trial_id, kind, source, trial_time_s, unix_ns, detail) VALUES (?, ?, ?, ?, ?, ?)",
+                      (a.info.id, kind, str(source)[:128], t, self._wall_now(), dumps(detail)))
+        self._event(kind, at, f"{a.info.label}: {kind.split('.')[1].replace('_', ' ')} ({source}; practice, not scored)",
+                    source_of_mark=source, trial_time_s=t, **detail)
 
     def _trial_event(self, a: _Active, kind: str, source: str, t: float | None, detail: dict) -> None:
         with self.db.transaction() as c:
@@ -603,8 +673,12 @@ class Session:
 
     # -- questionnaire ---------------------------------------------------------------------------------
 
-    def submit_questionnaire(self, participant_id: str, answers) -> list[int | None]:
-        """Store the participant's answers (one int 1..points or None per item) after their three tasks."""
+    def submit_questionnaire(self, participant_id: str, answers) -> list[int | str]:
+        """Store the participant's final answers after their three tasks (once; they never change).
+
+        One answer per item: a rating 1..points or ``server.questionnaire.DECLINED`` ("prefer not to
+        answer"); an incomplete set is refused naming the unanswered items.
+        """
         with self._lock:
             p = self.participant(participant_id)
             values = check_answers(self.study.model.questionnaire, answers)
@@ -619,7 +693,7 @@ class Session:
             self.write_summaries()
             return values
 
-    def questionnaire(self, participant_id: str) -> list[int | None] | None:
+    def questionnaire(self, participant_id: str) -> list[int | str | None] | None:
         row = self.db.query_one("SELECT answers FROM questionnaires WHERE participant = ?", (participant_id,))
         return None if row is None else json.loads(row["answers"])
 
@@ -697,9 +771,11 @@ class Session:
         fields: dict = {"action": action, "source": self.source}
         if info is not None:
             practice = info.kind == "practice"
-            fields.update(task=info.task, trial=1 if practice else info.number, participant=info.participant,
+            fields.update(task=info.task, trial=info.number, participant=info.participant,
                           condition="direct" if practice else condition, controller=info.controller,
                           parameters=info.parameters)
+            if practice:
+                fields["practice"] = info.practice or "task"
         if action not in ("start", "set_controller"):
             fields = {k: v for k, v in fields.items() if k in ("action", "source", "task", "trial", "participant")}
         try:
@@ -740,15 +816,18 @@ class Session:
             a = self._active
             if event.kind == RIG_TRIAL_INTERRUPTED:
                 if a is not None:
+                    lost = event.detail.get("lost") or {}
+                    peer = f"{lost['role']}/{lost['name']}" if isinstance(lost, dict) and {"role", "name"} <= set(lost) else None
                     self._end(TrialState.INTERRUPTED, f"{event.source or 'the rig'}: {event.detail.get('reason', event.message)}"[:1000], at,
-                              verb="mark as interrupted")
+                              verb="mark as interrupted", peer=peer)
                 continue
             if a is None or a.state != TrialState.RUNNING or at > a.timer.limit_due:
                 log.info("rig event %s ignored: no trial running", event.kind)
                 continue
-            if a.info.kind == "practice":
-                continue  # the rig runs the practice phase as a direct trial; it has no segments to count
             source = f"rig:{event.source}" if event.source else "rig"
+            if a.info.kind == "practice":
+                self._practice_event(a, event, source, at)
+                continue
             try:
                 if event.kind == RIG_SEGMENT_COMPLETE:
                     seg = event.detail.get("segment")
@@ -759,24 +838,78 @@ class Session:
                 log.warning("rig event %s not applied: %s", event.kind, exc)
 
     def _recover_interrupted(self) -> list[TrialInfo]:
-        rows = self.db.query("SELECT id, state FROM trials WHERE state IN ('pending', 'countdown', 'running')")
+        rows = self.db.query("SELECT * FROM trials WHERE state IN ('pending', 'countdown', 'running')")
         if not rows:
             return []
+        found_ns = self._wall_now()
+        messages = []
         with self.db.transaction() as c:
             for r in rows:
                 if r["state"] == "pending":
-                    c.execute("UPDATE trials SET state = 'aborted', end_reason = 'never started (found pending on open)' WHERE id = ?", (r["id"],))
-                else:
-                    c.execute(
-                        "UPDATE trials SET state = 'interrupted', end_reason = ? WHERE id = ?",
-                        (f"the server stopped while the trial was {r['state']}; recovered at unix_ns {self._wall_now()}", r["id"]),
-                    )
+                    c.execute("UPDATE trials SET state = 'aborted', end_reason = 'never started (found pending on open)', "
+                              "ended_unix_ns = ? WHERE id = ?", (r["countdown_unix_ns"] or found_ns, r["id"]))
+                    continue
+                info = TrialInfo.from_row(r)
+                last_ns = self._last_sign_of(c, info)
+                started = r["started_unix_ns"]
+                elapsed = None if started is None else min(max((last_ns - started) * 1e-9, 0.0), r["time_limit_s"])
+                reason = (f"the session server stopped while the trial was {r['state']}; found when the session was "
+                          f"reopened at {_utc(found_ns)}; the last sign of the trial was at {_utc(last_ns)}"
+                          + ("" if elapsed is None else f", {elapsed:.1f} s into control"))
+                detail = _interrupted_detail(info, reason, None, True, elapsed)
+                c.execute("INSERT INTO trial_events (trial_id, kind, source, trial_time_s, unix_ns, detail) VALUES (?, ?, ?, ?, ?, ?)",
+                          (r["id"], "trial.interrupted", self.source, elapsed, found_ns, dumps(detail)))
+                c.execute("UPDATE trials SET state = 'interrupted', end_reason = ?, ended_unix_ns = ?, elapsed_s = ? WHERE id = ?",
+                          (reason, last_ns, elapsed, r["id"]))
+                messages.append((info, reason, detail))
         recovered = [self.trial(r["id"]) for r in rows]
-        for info in recovered:
-            log.warning("%s of %s was %s when the server stopped: marked interrupted; the same slot is offered again",
-                        info.label, info.participant, info.end_reason)
+        for info, reason, detail in messages:
+            log.warning("%s of %s was interrupted: %s. Marked interrupted; the same slot is offered again",
+                        info.label, info.participant, reason)
+            self._publish_event(Event(kind="trial.interrupted", source=self.source, t_ns=found_ns, level="warning",
+                                      message=f"{info.label} of {info.participant}: interrupted ({reason})"[:1024],
+                                      detail=detail))
         self.write_summaries()
         return recovered
+
+    def _last_sign_of(self, c, info: TrialInfo) -> int:
+        """Unix ns of the last thing known of a trial found in progress: its last event, or its log's last message."""
+        times = [t for t in (info.countdown_unix_ns, info.started_unix_ns) if t is not None]
+        last_event = c.execute("SELECT MAX(unix_ns) FROM trial_events WHERE trial_id = ?", (info.id,)).fetchone()[0]
+        if last_event is not None:
+            times.append(int(last_event))
+        if info.log_path:
+            try:
+                from server.log_reader import last_log_time_ns
+
+                t = last_log_time_ns(paths.resolve_relpath(self.directory, info.log_path))
+                if t is not None:
+                    times.append(t)
+            except Exception as exc:  # noqa: BLE001 - a torn log must not keep the session from opening
+                log.info("the partial log of %s could not be read (%s): using the database's times", info.label, exc)
+        return max(times) if times else self._wall_now()
+
+    def _publish_event(self, event: Event) -> None:
+        if self.transport is not None:
+            try:
+                self.transport.publish(self.keys.events, event.to_bytes())
+            except Exception:  # noqa: BLE001
+                log.exception("could not publish event %s", event.kind)
+
+
+def _interrupted_detail(info: TrialInfo, reason: str, peer: str | None, after_restart: bool,
+                        elapsed: float | None) -> dict:
+    """The detail of ``trial.interrupted`` (see :data:`SERVER_EVENT_KINDS`)."""
+    return {"participant": info.participant, "task": info.task, "trial": info.number, "attempt": info.attempt,
+            "trial_id": info.id, "reason": str(reason)[:500], "peer": peer, "found_after_restart": after_restart,
+            "elapsed_s": elapsed}
+
+
+def _utc(unix_ns: int) -> str:
+    """``2026-12-15 20:01:02 UTC`` (for messages; the database keeps the ns)."""
+    import datetime
+
+    return datetime.datetime.fromtimestamp(unix_ns / 1e9, datetime.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")
 
 
 def _participant(row) -> Participant:

@@ -50,7 +50,7 @@ class RigSupervision:
     def _changed(self, role: str, name: str, alive: bool) -> None:
         if alive or (role, name) not in self.required:
             return
-        info = self.session.interrupt(f"{role}/{name} lost")
+        info = self.session.interrupt(f"{role}/{name} lost (its liveliness token went away)", peer=f"{role}/{name}")
         if info is not None:
             log.warning("%s of %s interrupted: %s/%s lost", info.label, info.participant, role, name)
 

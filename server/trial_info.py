@@ -6,6 +6,7 @@ import json
 import sqlite3
 from dataclasses import dataclass
 
+from server.schedule import slot_label
 from server.trial_machine import TrialState
 
 
@@ -21,6 +22,8 @@ class TrialInfo:
     """0 for the practice phase, 1..n for the trials."""
     kind: str
     """``practice`` or ``trial``."""
+    practice: str | None
+    """A practice row's kind: ``free_space`` or ``task`` (None for a trial, and for practice rows of schema 1)."""
     attempt: int
     controller: str
     parameters: dict
@@ -43,7 +46,7 @@ class TrialInfo:
 
     @property
     def label(self) -> str:
-        return f"practice of {self.task}" if self.kind == "practice" else f"trial {self.number} of {self.task}"
+        return slot_label(self.kind, self.practice, self.task, self.number)
 
     @classmethod
     def from_row(cls, row: sqlite3.Row) -> "TrialInfo":

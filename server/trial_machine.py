@@ -2,15 +2,19 @@
 
 ::
 
-    pending ──start──▶ countdown ──(countdown_s)──▶ running ──stop / all segments──▶ completed
+    pending ──start──▶ countdown ──(countdown_s)──▶ running ──all segments done─────▶ completed
        │                  │                           ├──(time limit)──────────────▶ timed_out
+       │                  │                           ├──task failed (experimenter)─▶ failed
        └──abort──▶ aborted ◀──abort──┘                ├──abort─────────────────────▶ aborted
                    estopped ◀──e-stop── countdown, running
-                   interrupted ◀── countdown, running found after a crash
+                   interrupted ◀── countdown, running: found after a crash, or a rig process lost
 
-``completed`` and ``timed_out`` are *done*: the slot has its result. ``aborted``, ``estopped`` and
-``interrupted`` end the attempt and the same slot is offered again as a new attempt. Every ended
-state is final.
+``completed`` (every segment done; a practice phase the experimenter ended), ``timed_out`` and
+``failed`` (ended early because the task failed: scored as unfinished, :mod:`server.scoring`) are
+*done*: the slot has its result. ``aborted`` (to be repeated, not scored), ``estopped`` and
+``interrupted`` end the attempt and the same slot is offered again as a new attempt. Every ended state
+is final. (Sessions of an older version may hold ``completed`` trials stopped before their segments
+were done: scoring sees the segments and treats them as unfinished.)
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ class TrialState(str, enum.Enum):
     RUNNING = "running"
     COMPLETED = "completed"
     TIMED_OUT = "timed_out"
+    FAILED = "failed"
     ABORTED = "aborted"
     ESTOPPED = "estopped"
     INTERRUPTED = "interrupted"
@@ -37,7 +42,7 @@ class TrialState(str, enum.Enum):
 
 ACTIVE = frozenset({TrialState.COUNTDOWN, TrialState.RUNNING})
 """States of the one trial that may be in progress."""
-DONE = frozenset({TrialState.COMPLETED, TrialState.TIMED_OUT})
+DONE = frozenset({TrialState.COMPLETED, TrialState.TIMED_OUT, TrialState.FAILED})
 """Final states that give the slot its result."""
 RETRY = frozenset({TrialState.ABORTED, TrialState.ESTOPPED, TrialState.INTERRUPTED})
 """Final states after which the slot is offered again."""
@@ -46,14 +51,14 @@ FINAL = DONE | RETRY
 TRANSITIONS: dict[TrialState, frozenset[TrialState]] = {
     TrialState.PENDING: frozenset({TrialState.COUNTDOWN, TrialState.ABORTED}),
     TrialState.COUNTDOWN: frozenset({TrialState.RUNNING, TrialState.ABORTED, TrialState.ESTOPPED, TrialState.INTERRUPTED}),
-    TrialState.RUNNING: frozenset({TrialState.COMPLETED, TrialState.TIMED_OUT, TrialState.ABORTED,
+    TrialState.RUNNING: frozenset({TrialState.COMPLETED, TrialState.TIMED_OUT, TrialState.FAILED, TrialState.ABORTED,
                                    TrialState.ESTOPPED, TrialState.INTERRUPTED}),
 }
 """Allowed transitions; final states have none."""
 
 _VERBS = {
     TrialState.COUNTDOWN: "start", TrialState.RUNNING: "give control in", TrialState.COMPLETED: "stop",
-    TrialState.TIMED_OUT: "time out", TrialState.ABORTED: "abort", TrialState.ESTOPPED: "e-stop",
+    TrialState.TIMED_OUT: "time out", TrialState.FAILED: "end as failed", TrialState.ABORTED: "abort", TrialState.ESTOPPED: "e-stop",
     TrialState.INTERRUPTED: "mark as interrupted",
 }
 

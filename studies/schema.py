@@ -170,6 +170,9 @@ class MeasuresModel(_Strict):
     """Constants of the section 5.4 measures."""
 
     e_max: int = Field(default=20, ge=1, description="upper bound on counted edge hits (stirring)")
+    unfinished_time: Literal["t_max", "end_time"] = Field(
+        default="t_max", description="t of an unfinished scored trial (section 5.4 is ambiguous, DESIGN decision 8): "
+        "'t_max' (default: no completion time, p = 0) or 'end_time' (the time it ended; s / s_max as partial credit)")
 
 
 class QuestionnaireItem(_Strict):
@@ -201,6 +204,9 @@ class StudyModel(_Strict):
     trial_time_limit_s: float = Field(default=120.0, gt=0, description="t_max of a trial (s)")
     countdown_s: int = Field(default=5, ge=0, le=30, description="countdown before control starts (s)")
     practice_max_s: float = Field(default=240.0, ge=0, description="longest practice phase (s)")
+    practice: Literal["once", "per_task", "none"] = Field(
+        default="once", description="'once': free-space direct mimicry before the first task (section 5.3); "
+        "'per_task': before every task on its segments, restarted until it ends; 'none'")
     sdc: SdcSettings = SdcSettings()
     svf: SvfSettings = SvfSettings()
     measures: MeasuresModel = MeasuresModel()

@@ -30,8 +30,9 @@ from analysis.pilot.learning_model import LearningModel, assistance_of
 from analysis.pilot.responses import ResponseModel
 from analysis.session_data import PILOT_FILE
 from server import FakeClock, Session, TrialRecorder
+from server.scoring import score_trial
 from server.supervision import RigSupervision
-from server.summary import measure_time, performance, write_atomic
+from server.summary import write_atomic
 from studies import Study, load_study
 from studies.schema import StudyModel
 
@@ -236,7 +237,10 @@ def _run_participant(session, rig, people: _Participants, p, settings: PilotSett
             if abort_at is not None:
                 session.abort("simulated: the participant let go of the glove")
             else:
-                session.stop("experimenter: practice over" if slot.kind == "practice" else "experimenter")
+                if slot.kind == "practice":
+                    session.stop("experimenter: practice over")
+                else:  # only reachable in the instant before the session's own time limit applies
+                    session.fail("experimenter: ended at the time limit")
         rig.run_until(lambda: False, 0.05)  # let the rig settle on the stop
         ended = session.trial(info.id)
         result.trials += 1
@@ -262,13 +266,11 @@ def _measure(session, info) -> float | None:
     if info.kind != "trial":
         return None
     task = session.study.task(info.task)
-    t = measure_time(info.state.value, task.proficiency, info.elapsed_s, info.finish_s, info.segments_completed,
-                     info.segments_total, info.time_limit_s)
-    if t is None:
-        return None
-    return performance(task.proficiency, t, info.time_limit_s, segments=info.segments_completed,
-                       segments_total=max(info.segments_total, 1), edge_hits=info.edge_hits,
-                       e_max=session.study.model.measures.e_max)
+    measures = session.study.model.measures
+    return score_trial(state=info.state.value, kind=info.kind, proficiency=task.proficiency, elapsed_s=info.elapsed_s,
+                       finish_s=info.finish_s, segments=info.segments_completed, segments_total=info.segments_total,
+                       edge_hits=info.edge_hits, e_max=measures.e_max, t_max_s=info.time_limit_s,
+                       unfinished=measures.unfinished_time).p
 
 
 def _questionnaire(session, people: _Participants, responses: ResponseModel, study: Study, pid: str, seed: int) -> None:

@@ -19,7 +19,8 @@ Name = Annotated[str, pydantic.StringConstraints(pattern=r"^[A-Za-z0-9_.\-]{1,64
 class TrialControl(pydantic.BaseModel):
     """One control message; fields beyond ``action`` are required by some actions:
 
-    - ``start``: ``task`` and ``trial`` (``condition``, ``controller``, ``parameters`` optional)
+    - ``start``: ``task`` and ``trial`` (``condition``, ``controller``, ``parameters`` optional); a
+      practice phase is ``trial`` 0 with ``practice`` (``free_space`` or ``task``)
     - ``set_controller``: ``controller`` (and its ``parameters``, e.g. ``{"w1": 0.4}``)
     - ``gripper``: ``gripper`` (0 open .. 1 closed)
     - ``stop``, ``abort``, ``estop``, ``reset``: nothing else. ``estop`` latches a hold in the Hubo
@@ -39,7 +40,7 @@ class TrialControl(pydantic.BaseModel):
     task: Name | None = None
     """Task name (e.g. ``stirring``)."""
     trial: int | None = pydantic.Field(default=None, ge=0, le=1000)
-    """Trial number within the task, 1..N as in the study (0 is not used by the solver or the server)."""
+    """Trial number within the task, 1..N as in the study; 0 for a practice phase (with ``practice``)."""
     condition: Name | None = None
     """Condition name (e.g. ``sdc``)."""
     participant: Name | None = None
@@ -50,6 +51,9 @@ class TrialControl(pydantic.BaseModel):
     """Controller parameters, dimensionless unless their name carries a unit (e.g. ``w1``, ``k_u``)."""
     gripper: float | None = pydantic.Field(default=None, ge=0.0, le=1.0)
     """Gripper closure in [0, 1] (0 open, 1 closed)."""
+    practice: Literal["free_space", "task"] | None = None
+    """A practice phase (``start`` with trial 0): ``free_space``, direct mimicry with no task segments
+    (section 5.3); ``task``, the task's segments, restarted whenever all are done. None: a trial."""
 
     @pydantic.model_validator(mode="after")
     def _required_per_action(self) -> "TrialControl":
@@ -57,6 +61,8 @@ class TrialControl(pydantic.BaseModel):
         missing = [f for f in need.get(self.action, ()) if getattr(self, f) is None]
         if missing:
             raise ValueError(f"action {self.action!r} needs {', '.join(missing)}")
+        if self.action == "start" and (self.trial == 0) != (self.practice is not None):
+            raise ValueError("a practice phase is trial 0 with 'practice' (free_space or task); trials are 1..N without it")
         if any(not math.isfinite(v) for v in self.parameters.values()):
             raise ValueError("parameters must be finite numbers")
         return self

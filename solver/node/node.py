@@ -203,7 +203,7 @@ class SolverNode:
         run = self.run
         fields = {"task": run.task, "trial": run.trial, "segments_completed": run.machine.index} if run is not None else {}
         self.reporter.event(EventKind.TRIAL_INTERRUPTED,
-                            f"{'trial ' + str(run.trial) + ' of ' + run.task if run else 'reset'} interrupted: {reason}; the arm holds",
+                            f"{run.label if run else 'reset'} interrupted: {reason}; the arm holds",
                             level="error", reason=reason, was=self.mode, lost=detail, **fields)
         self.run = None
         self.mode = "idle"
@@ -347,25 +347,26 @@ class SolverNode:
         if self.mode in ("waiting_for_robot", "estopped"):
             raise ValueError(f"cannot start a trial while {self.mode.replace('_', ' ')} (send reset after an e-stop)")
         if self.mode == "running":
-            raise ValueError(f"trial {self.run.trial} of {self.run.task} is running; stop it first")
+            raise ValueError(f"{self.run.label} is running; stop it first")
         asker = self._check_supervised(c)
         condition = c.condition or "direct"
         mapping = MimicryMapping.for_arm(self.rig.mimicry, self.model)
         self.tracker.ik.reset()
-        self.run = TrialRun(self.study, c.task, int(c.trial), condition, self.tracker, mapping)
+        self.run = TrialRun(self.study, c.task, int(c.trial), condition, self.tracker, mapping, practice=c.practice)
         self.lag_guard.reset()
         self.gripper = 0.0  # every trial begins with the gripper open (the objects were reset)
         self.mode = "running"
         self.supervisor = asker
         self.commanding = True
         self.held_reason = None
-        self.reporter.event("trial.started", f"{c.task} trial {c.trial} ({condition})", task=c.task, trial=c.trial,
-                            condition=condition, controller=self.run.setting.controller, **self.run.setting.params())
+        self.reporter.event("trial.started", f"{self.run.label} ({condition})", task=c.task, trial=c.trial,
+                            condition=condition, controller=self.run.setting.controller, practice=c.practice,
+                            **self.run.setting.params())
 
     def _end_trial(self, why: str) -> None:
         self._report_behind(time.monotonic(), force=True)
         if self.run is not None:
-            self.reporter.event("trial.stopped", f"trial {self.run.trial} of {self.run.task}: {why}", task=self.run.task,
+            self.reporter.event("trial.stopped", f"{self.run.label}: {why}", task=self.run.task,
                                 trial=self.run.trial, reason=why, segments_completed=self.run.machine.index)
         self.run = None
         self.supervisor = None

@@ -3,6 +3,11 @@
 The hand pose (mocap frame) is mapped through the calibrated mimicry mapping, relative to its pose when
 control started, to a 6D point in the robot's task frame (``u``); the trial's controller and task machine
 turn it into the commanded point; the tool tracker turns that into joint angles within the arm's limits.
+
+A practice phase (trial 0, paper section 5.3) is direct mimicry: ``practice="free_space"`` has no task
+segments at all (:class:`solver.task.FreeSpaceMachine`); ``practice="task"`` runs the task's segments and
+starts them again whenever all are done. Neither is ever done: the arm follows until the experimenter
+or the time limit ends the phase.
 """
 
 from __future__ import annotations
@@ -13,10 +18,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver import EdgeBand, TaskMachine, TaskStep
+from solver.task.free_space import FreeSpaceMachine
 from solver.mimicry import MimicryMapping
 from solver.rotations import pose_from_pose6, quat_to_matrix
 from solver.tool_tracker import ToolTracker
 from studies import Study
+from studies.schema import TrialSetting
+
+PRACTICE_KINDS = ("free_space", "task")
 
 
 @dataclass(frozen=True)
@@ -33,25 +42,42 @@ class RunStep:
 
 
 class TrialRun:
-    """A trial of ``task`` (trial 1..N of ``condition``'s schedule) driven by hand samples."""
+    """A trial of ``task`` (trial 1..N of ``condition``'s schedule), or its practice (trial 0), driven by hand samples."""
 
     def __init__(self, study: Study, task: str, trial: int, condition: str, tracker: ToolTracker,
-                 mapping: MimicryMapping, *, setting=None) -> None:
+                 mapping: MimicryMapping, *, setting=None, practice: str | None = None) -> None:
+        if (trial == 0) != (practice is not None):
+            raise ValueError(f"a practice phase is trial 0 with practice in {PRACTICE_KINDS}; got trial {trial}, practice {practice!r}")
+        if practice is not None and practice not in PRACTICE_KINDS:
+            raise ValueError(f"practice {practice!r} is unknown; known: {', '.join(PRACTICE_KINDS)}")
         self.study = study
         self.task = task
         self.trial = trial
+        self.practice = practice
         self.condition = condition
-        self.setting = setting or study.trial_setting(condition, trial)
+        self.setting = setting or (TrialSetting(controller="direct") if practice else study.trial_setting(condition, trial))
         self.tracker = tracker
         self.mapping = mapping
         self.start_pose = tracker.tool_pose6()
-        self.machine = TaskMachine(study.segments(task), study.controller_factory(self.setting), self.start_pose)
-        band = study.task(task).edge_band
+        study.task(task)  # validates the name
+        if practice == "free_space":
+            self.machine = FreeSpaceMachine(self.start_pose)
+        else:
+            self.machine = TaskMachine(study.segments(task), study.controller_factory(self.setting), self.start_pose,
+                                       repeat=practice == "task")
+        band = study.task(task).edge_band if practice != "free_space" else None
         self.edge_band = (
             EdgeBand(band.center_m, band.normal, band.inner_radius_m, band.outer_radius_m, band.release_m) if band else None
         )
         self._last_u = self.start_pose.copy()
         self._anchored = False
+
+    @property
+    def label(self) -> str:
+        """``practice (free space) before stirring``, ``practice of stirring`` or ``trial 3 of stirring`` (for logs)."""
+        if self.practice == "free_space":
+            return f"practice (free space) before {self.task}"
+        return f"practice of {self.task}" if self.practice else f"trial {self.trial} of {self.task}"
 
     @property
     def anchored(self) -> bool:

@@ -41,19 +41,28 @@ class TaskMachine:
     controller_factory(curve) builds the controller (SDC, virtual fixtures, direct) for a segment.
     A segment completes when the command reaches its goal within tolerance with the right gripper
     state (open curves), or after its laps (closed curves), or when ``mark_complete()`` is called.
+    With ``repeat`` (a per-task practice phase) the first segment starts again, from the current pose,
+    after the last one: the machine is never done and the arm keeps following (``passes`` counts the
+    rounds completed).
     """
 
-    def __init__(self, segments: Sequence[SegmentSpec], controller_factory: ControllerFactory, start_pose6) -> None:
+    def __init__(self, segments: Sequence[SegmentSpec], controller_factory: ControllerFactory, start_pose6, *,
+                 repeat: bool = False) -> None:
         if not segments:
             raise SolverError("a task needs at least one segment")
         self.segments = list(segments)
         self.factory = controller_factory
         self.pose = finite_array("start pose", start_pose6, (6,)).copy()
         self.index = 0
+        self.repeat = repeat
+        self.passes = 0
         self._marked = False
         self._begin(0)
 
     def _begin(self, index: int) -> None:
+        if self.repeat and index >= len(self.segments):
+            self.passes += 1
+            index = 0
         self.index = index
         if index >= len(self.segments):
             self.controller = None

@@ -25,8 +25,8 @@ class Builder:
         """Play the participant's next slot.
 
         ``complete``: one segment at each of ``times`` (s since control), the last completes it;
-        ``timeout``: ``len(times)`` segments then the time limit; ``stop``: segments at ``times``,
-        experimenter stop at ``at``; ``abort``: abort at ``at``. ``hits`` edge hits at the start.
+        ``timeout``: ``len(times)`` segments then the time limit; ``fail``: segments at ``times``,
+        the experimenter ends it as failed at ``at``; ``abort``: abort at ``at``. ``hits`` edge hits at the start.
         """
         self._control(pid)
         t = 0.0
@@ -39,9 +39,9 @@ class Builder:
         if outcome == "timeout":
             self.clock.advance(self.study.model.trial_time_limit_s - t + 0.01)
             self.session.tick()
-        elif outcome == "stop":
+        elif outcome == "fail":
             self.clock.advance(at - t)
-            self.session.stop()
+            self.session.fail()
         elif outcome == "abort":
             self.clock.advance(at - t)
             self.session.abort()

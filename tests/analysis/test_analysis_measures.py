@@ -32,7 +32,7 @@ def _play_known(b: Builder, pid: str) -> dict[str, float]:
             if n == 1:
                 b.trial(pid, "timeout", times=(10, 20))                # timed out: t = t_max, p = 0
             elif n == 6:
-                b.trial(pid, "stop", times=(10, 20, 30), at=60)        # stopped: p = (60/120) * 3/4 = 0.375
+                b.trial(pid, "fail", times=(10, 20, 30), at=60)        # failed: unfinished, t = t_max: p = 0
             else:
                 b.trial(pid, "complete", times=(5, 6, 7, 8))
         else:                         # stirring: 1 segment, edge hits, e_max 20
@@ -44,7 +44,7 @@ def _play_known(b: Builder, pid: str) -> dict[str, float]:
             else:
                 b.trial(pid, "timeout", hits=25)                       # e clipped to 20: p = 0
     expected["toy_on_peg"] = (1 + 0.8) / (1 + 0.75)
-    expected["pouring"] = (1 + 0.375) / (1 + 0.0)
+    expected["pouring"] = (1 + 0.0) / (1 + 0.0)
     expected["stirring"] = (1 + 0.75) / (1 + 0.45)
     return expected
 
@@ -58,10 +58,10 @@ def test_L_per_participant_and_task_matches_the_hand_computed_values(tmp_path):
     got = {r.task: r for r in result.learning}
     assert set(got) == {"toy_on_peg", "pouring", "stirring"}
     for task, L in expected.items():
-        assert got[task].L == pytest.approx(L, abs=1e-6), task
+        assert got[task].L == pytest.approx(L, rel=1e-15), task
         assert got[task].condition == condition
     assert got["toy_on_peg"].p_before == pytest.approx(0.75) and got["toy_on_peg"].p_after == pytest.approx(0.8)
-    assert got["pouring"].p_before == 0.0 and got["pouring"].p_after == pytest.approx(0.375)
+    assert got["pouring"].p_before == 0.0 and got["pouring"].p_after == 0.0
     assert got["stirring"].p_before == pytest.approx(0.45)
 
 

@@ -7,6 +7,8 @@ import csv
 import pytest
 from analysis_session_helpers import Builder
 
+from server.questionnaire import DECLINED
+
 from analysis import analyze
 
 
@@ -36,7 +38,7 @@ def test_withdrawal_skipped_item_aborts_and_small_groups_are_reported(tmp_path):
     conds = {pid: b.register(pid) for pid in ("P01", "P02", "P03", "P04")}
     # P01: everything, a skipped item in goal understanding (q9)
     _fast(b, "P01")
-    b.session.submit_questionnaire("P01", [5, 6, 4, 4, 5, 6, 6, 5, None, 6])
+    b.session.submit_questionnaire("P01", [5, 6, 4, 4, 5, 6, 6, 5, DECLINED, 6])
     # P02: stopped after task 2 (withdrawn); no questionnaire
     order2 = _fast(b, "P02", tasks_done=2)
     b.session.withdraw("P02", "had to leave")
@@ -63,7 +65,7 @@ def test_withdrawal_skipped_item_aborts_and_small_groups_are_reported(tmp_path):
     # P04's aborted trial 6 without a redo: L missing, reason names the aborted attempt
     last = L[("P04", order4[2])]
     assert last.L is None and last.after_attempts == 1
-    assert any(m.participant == "P04" and "no completed or timed-out attempt" in m.reason and "aborted" in m.reason
+    assert any(m.participant == "P04" and "no scored (completed, timed-out or failed) attempt" in m.reason and "aborted" in m.reason
                for m in result.missing)
     # the skipped item: goal understanding from the answered items (q8 = 5, q10 = 6), alpha on complete cases
     scores = {r["participant"]: r for r in result.scores}

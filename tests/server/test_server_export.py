@@ -25,7 +25,7 @@ def session_dir(tmp_path):
         s.tick()
         for key, payload in one_of_each(RigKeys("default")).items():
             transport.publish(key, payload)
-        s.stop()
+        s.fail()
         run_trial_to_end(s, clock, "P01")
     return directory
 
@@ -48,7 +48,7 @@ def test_export_zip_holds_database_logs_and_csvs(session_dir, tmp_path):
         zf.extractall(tmp_path / "unzipped")
     db = sqlite3.connect(tmp_path / "unzipped" / "pilot_1" / "session.sqlite3")
     assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
-    assert db.execute("SELECT COUNT(*) FROM trials WHERE state = 'completed'").fetchone()[0] == 2
+    assert db.execute("SELECT state FROM trials ORDER BY id").fetchall() == [("failed",), ("completed",)]
     db.close()
     log = read_trial_log(tmp_path / "unzipped" / logs[0])
     assert "/solver/state" in log.topics()

@@ -112,16 +112,16 @@ def test_session_trial_log_holds_rig_streams_server_events_and_the_summary(tmp_p
         s.mark_segment()
         s.add_note("block slipped once")
         clock.advance(2)
-        s.stop()
+        s.fail("the block fell")
         log = read_trial_log(tmp_path / "s" / s.trial(info.id).log_path)
     kinds = [m.data["kind"] for m in log.on("/server/events")]
-    assert kinds == ["trial.countdown", "trial.start", "trial.segment", "trial.note", "trial.stop"]
+    assert kinds == ["trial.countdown", "trial.start", "trial.segment", "trial.note", "trial.fail"]
     # The server's own events are not duplicated from the bus onto /events.
     assert [m.data["source"] for m in log.on("/events")] == ["hubo/arm"]
     assert [m.data["action"] for m in log.on("/trial/control")] == ["start", "gripper", "stop"]
     summary = log.on("/trial/summary")[0].data
-    assert summary["state"] == "completed" and summary["segments_completed"] == 1 and summary["elapsed_s"] == 5.0
+    assert summary["state"] == "failed" and summary["segments_completed"] == 1 and summary["elapsed_s"] == 5.0
     # Server events are on the session clock: start 5 s after the countdown, stop 5 s after the start.
     t = {m.data["kind"]: m.log_time for m in log.on("/server/events")}
-    assert t["trial.start"] - t["trial.countdown"] == 5 * 10**9 and t["trial.stop"] - t["trial.start"] == 5 * 10**9
+    assert t["trial.start"] - t["trial.countdown"] == 5 * 10**9 and t["trial.fail"] - t["trial.start"] == 5 * 10**9
     assert log.metadata["sdc.trial"]["participant"] == "P01"

@@ -7,16 +7,16 @@ STUDY = load_study()
 
 
 @pytest.mark.parametrize("condition", STUDY.condition_names)
-def test_each_task_has_practice_then_the_conditions_six_trials(condition):
+def test_per_task_practice_then_the_conditions_six_trials(condition):
     order = ("stirring", "toy_on_peg", "pouring")
-    plan = build_plan(STUDY, condition, order)
+    plan = build_plan(STUDY, condition, order, practice="per_task")
     assert len(plan) == 3 * 7
     schedule = STUDY.model.conditions[condition].schedule
     for i, task in enumerate(order):
         slots = plan[i * 7:(i + 1) * 7]
         assert [s.task for s in slots] == [task] * 7 and all(s.task_index == i for s in slots)
         practice, trials = slots[0], slots[1:]
-        assert (practice.kind, practice.number, practice.controller) == ("practice", 0, "direct")
+        assert (practice.kind, practice.number, practice.controller, practice.practice) == ("practice", 0, "direct", "task")
         assert practice.time_limit_s == 240.0 and practice.countdown_s == 5.0
         assert [t.number for t in trials] == [1, 2, 3, 4, 5, 6]
         assert trials[0].controller == "direct" and trials[-1].controller == "direct"
@@ -29,9 +29,14 @@ def test_sdc_schedule_is_the_papers_scaffolding():
     assert [t.parameters.get("w1") for t in trials] == [None, 0.1, 0.4, 0.7, 1.0, None]
 
 
-def test_practice_once_and_none():
-    once = build_plan(STUDY, "svf", ("pouring", "stirring", "toy_on_peg"), practice="once")
-    assert [s.task for s in once if s.kind == "practice"] == ["pouring"]
+def test_practice_once_in_free_space_is_the_study_default_and_none():
+    # Issue 13 (2), section 5.3: one free-space practice after the countdown, before the first task.
+    assert STUDY.model.practice == "once"
+    once = build_plan(STUDY, "svf", ("pouring", "stirring", "toy_on_peg"))
+    assert once == build_plan(STUDY, "svf", ("pouring", "stirring", "toy_on_peg"), practice="once")
+    assert [(s.task, s.practice, s.time_limit_s, s.label) for s in once if s.kind == "practice"] == [
+        ("pouring", "free_space", 240.0, "practice (free space)")]
+    assert once[0].kind == "practice" and len(once) == 1 + 3 * 6
     assert not [s for s in build_plan(STUDY, "svf", STUDY.task_names, practice="none") if s.kind == "practice"]
     with pytest.raises(ValueError, match="per_task, once, none"):
         build_plan(STUDY, "svf", STUDY.task_names, practice="twice")

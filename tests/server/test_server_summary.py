@@ -3,7 +3,7 @@ import io
 
 import pytest
 
-from server import FakeClock, Session, measure_time, performance
+from server import FakeClock, Session, performance, score_trial
 from server_helpers import run_trial_to_end
 
 
@@ -19,12 +19,26 @@ def test_performance_worked_examples():
     assert performance("edge_hits", 30.0, 120.0, edge_hits=25, e_max=20) == 0.0
 
 
-def test_measure_time_rules():
-    assert measure_time("timed_out", "segments", 120.0, None, 2, 3, 120.0) == 120.0
-    assert measure_time("completed", "segments", 50.0, 48.0, 3, 3, 120.0) == 48.0  # last segment's time
-    assert measure_time("completed", "segments", 50.0, None, 2, 3, 120.0) == 50.0  # stopped early: s counts
-    assert measure_time("completed", "edge_hits", 50.0, None, 0, 1, 120.0) == 120.0  # laps unfinished
-    assert measure_time("aborted", "segments", 50.0, None, 3, 3, 120.0) is None
+def _score(state, prof, elapsed, finish, segments, total, rule="t_max", hits=0):
+    return score_trial(state=state, kind="trial", proficiency=prof, elapsed_s=elapsed, finish_s=finish, segments=segments,
+                       segments_total=total, edge_hits=hits, e_max=20, t_max_s=120.0, unfinished=rule)
+
+
+def test_score_rules_both_readings_of_section_5_4():
+    # finished: t is the last segment's time under either rule
+    for rule in ("t_max", "end_time"):
+        assert _score("completed", "segments", 50.0, 48.0, 3, 3, rule).t_s == 48.0
+        assert _score("timed_out", "segments", 120.0, None, 2, 3, rule).t_s == 120.0
+        assert not _score("aborted", "segments", 50.0, None, 3, 3, rule).scored
+        assert _score("aborted", "segments", 50.0, None, 3, 3, rule).p is None
+    # unfinished (failed, or an old 'completed' stopped early): t_max -> p = 0; end_time -> partial credit
+    for state in ("failed", "completed"):
+        assert _score(state, "segments", 2.5, None, 2, 3).p == 0.0
+        assert _score(state, "segments", 2.5, None, 2, 3, "end_time").p == ((120 - 2.5) / 120) * (2 / 3)
+        assert _score(state, "edge_hits", 50.0, None, 0, 1).p == 0.0  # laps unfinished: same rule as segments
+        assert _score(state, "edge_hits", 50.0, None, 0, 1, "end_time", hits=5).p == (70 / 120) * (15 / 20)
+    with pytest.raises(ValueError, match="t_max, end_time"):
+        _score("failed", "segments", 2.5, None, 2, 3, "half")
 
 
 def _rows(path):
@@ -57,7 +71,7 @@ def test_session_csvs(tmp_path):
         expected = performance("edge_hits", 30.0, 120.0, edge_hits=0)
     else:
         expected = performance("segments", 30.0, 120.0, segments=1, segments_total=1)
-    assert float(done["time_s"]) == pytest.approx(30.0) and float(done["p"]) == pytest.approx(expected, abs=1e-6)
+    assert float(done["time_s"]) == pytest.approx(30.0) and float(done["p"]) == expected  # full precision
     assert float(timed_out["time_s"]) == 120.0 and float(timed_out["p"]) == 0.0
     assert done["finished"] == "1" and timed_out["finished"] == "0"
     parts = _rows(tmp_path / "s" / "summaries" / "participants.csv")
@@ -65,4 +79,4 @@ def test_session_csvs(tmp_path):
     assert parts[0]["task_order"].split() == list(p.task_order) and int(parts[0]["seed"]) == p.seed
     # Atomic writes leave no temporary files behind.
     assert sorted(x.name for x in (tmp_path / "s" / "summaries").iterdir()) == [
-        "participants.csv", "questionnaire.csv", "trials.csv"]
+        "codebook.csv", "codebook.md", "participants.csv", "questionnaire.csv", "trials.csv"]

@@ -124,13 +124,18 @@ def test_last_segment_completes_the_trial_at_its_time(session):
     assert session.next_slot("P01").number == 2
 
 
-def test_stop_completes_with_the_segments_counted(session):
+def test_a_trial_with_segments_to_do_is_not_stopped_as_completed(session):
+    # Issue 13 (1): the old stop() stored an early stop as 'completed' and scored its segments.
     info = _running(session)
-    session.clock_.advance(30)
-    session.mark_segment()
+    session.clock_.advance(2.5)
+    if info.segments_total > 1:
+        session.mark_segment()
+    with pytest.raises(TrialStateError, match=r"as completed: \d of \d segments are done; mark the segments .* failed .* abort"):
+        session.stop()
     session.clock_.advance(10)
-    out = session.stop()
-    assert out.state == TrialState.COMPLETED and out.elapsed_s == 40.0 and out.segments_completed == 1
+    out = session.fail("the block fell off the table")
+    assert out.state == TrialState.FAILED and out.elapsed_s == 12.5 and out.end_reason == "the block fell off the table"
+    assert session.next_slot("P01").number == info.number + 1  # failed is done: the slot has its result
 
 
 def test_edge_hits_only_where_the_task_has_an_edge_band(tmp_path):
