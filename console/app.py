@@ -39,7 +39,7 @@ class ConsoleApp:
 
     @classmethod
     def open(cls, data_dir: str | Path, transport: Transport | None, keys: RigKeys | None, config: ConsoleConfig, *,
-             study: str = "paper_hri2018", seed: int | None = None, practice: str = "per_task") -> "ConsoleApp":
+             study: str = "paper_hri2018", seed: int | None = None, practice: str | None = None) -> "ConsoleApp":
         rig = keys.rig if keys is not None else "default"
         session = Session.open_or_create(data_dir, study, transport=transport, source="server/console", seed=seed,
                                          practice=practice, rig=rig)

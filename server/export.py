@@ -2,12 +2,13 @@
 
     export_session("data/pilot-1", "pilot-1.zip")            # refuses to overwrite unless force=True
     data = export_session_bytes("data/pilot-1")               # the console's download button
-    name = export_filename("data/pilot-1")                    # "pilot-1.zip" (sanitized)
+    name = export_filename("data/pilot-1")                    # "pilot-1_2026-12-15.zip": session and its date
 
 The database is copied with SQLite's backup API into memory (consistent even while the session is
 open and being written in another process); the CSVs are generated from that copy, so they agree
 with it. Only regular files under ``trials/`` ending in ``.mcap`` are added (symlinks and anything
-else are skipped); every name in the zip is ``<session>/`` plus sanitized components. Nothing is
+else are skipped); every name in the zip is ``<session>_<date>/`` plus sanitized components (the date
+the session was created, UTC). The codebook (``summaries/codebook.csv``, ``codebook.md``) describes it all. Nothing is
 written anywhere but the target (through a temporary file next to it, renamed into place).
 """
 
@@ -37,8 +38,26 @@ class ExportResult:
 
 
 def export_filename(session_dir: str | Path) -> str:
-    """A safe download name for the session's zip: ``<sanitized directory name>.zip``."""
-    return paths.safe_component(Path(session_dir).resolve().name, fallback="session") + ".zip"
+    """A safe download name for the session's zip: ``<sanitized directory name>_<YYYY-MM-DD>.zip`` (created, UTC)."""
+    return export_stem(Path(session_dir)) + ".zip"
+
+
+def export_stem(session_dir: Path) -> str:
+    """``<sanitized session directory name>_<date the session was created, UTC>`` (no date if unreadable)."""
+    import datetime
+
+    root = session_dir.resolve()
+    name = paths.safe_component(root.name, fallback="session")
+    try:
+        src = sqlite3.connect(f"file:{root / paths.DATABASE_NAME}?mode=ro", uri=True, timeout=10.0)
+        try:
+            row = src.execute("SELECT value FROM meta WHERE key = 'created_unix_ns'").fetchone()
+        finally:
+            src.close()
+        day = datetime.datetime.fromtimestamp(int(row[0]) / 1e9, datetime.timezone.utc).strftime("%Y-%m-%d")
+    except (sqlite3.Error, TypeError, ValueError):
+        return name
+    return f"{name}_{day}"
 
 
 def _database_copy(db_path: Path) -> bytes:
@@ -72,7 +91,7 @@ def _collect(session_dir: Path) -> tuple[dict[str, bytes | Path], list[str]]:
         raise ExportError(f"{session_dir} is not a directory")
     if not db_path.is_file():
         raise ExportError(f"{session_dir} holds no session ({paths.DATABASE_NAME} is missing)")
-    prefix = paths.safe_component(root.name, fallback="session")
+    prefix = export_stem(root)
     db_bytes = _database_copy(db_path)
     members: dict[str, bytes | Path] = {f"{prefix}/{paths.DATABASE_NAME}": db_bytes}
     mem = sqlite3.connect(":memory:")

@@ -1,4 +1,9 @@
-"""Start the next trial (robot to its start, then the 5 s countdown), stop, abort, gripper, marks and notes.
+"""Start the next trial (robot to its start, then the 5 s countdown), end it, gripper, marks and notes.
+
+Each button that ends a trial says the outcome it records: a trial is *completed* by its last segment
+(the rig's, or "Mark segment complete" for one the rig cannot see), *failed* when the task failed
+(scored as unfinished), *aborted* to be repeated (not scored); a practice phase is ended by
+"End practice" (only the experimenter or its time limit ends it).
 
 The E-STOP lives in the console's header (always visible); this panel holds the rest. Starting runs
 in a worker thread: the rig moves the arm to the task's start (``robot.reset_done``), then the session
@@ -23,18 +28,22 @@ class TrialControlPanel:
     def __init__(self, gui, ctx: ConsoleContext) -> None:
         self.ctx = ctx
         self.start = gui.add_button("Start next trial", color="green", hint="moves the robot to the task's start, then counts down from 5")
-        self.stop = gui.add_button("Stop (completed)", hint="end the running trial with its time and segments as they are")
-        self.abort = gui.add_button("Abort (repeat later)", color="orange", hint="end it without a result; the same trial is offered again")
+        self.stop = gui.add_button("End practice (completed)", hint="the participant feels comfortable: end the practice phase")
+        self.fail = gui.add_button("Task failed: end, score as failed", color="red",
+                                   hint="ended early because the task failed (e.g. the block fell): scored as unfinished")
+        self.abort = gui.add_button("Abort: repeat later, not scored", color="orange",
+                                    hint="end it without a result (aborted); the same trial is offered again")
         self.status = gui.add_html(error_html(None, STATUS_ID))
         self.gripper = gui.add_button_group("Gripper", ["Open", "Close"])
-        self.mark_segment = gui.add_button("Mark segment complete", hint="a segment the rig could not detect")
+        self.mark_segment = gui.add_button("Mark segment complete", hint="a segment the rig could not detect; the last one completes the trial")
         self.mark_edge = gui.add_button("Mark edge hit", hint="stirring: the spoon touched the pan")
         self.note = gui.add_text("Note", initial_value="", hint="free text, stored with the trial (or the participant)")
         self.add_note = gui.add_button("Add note")
         self._starting = threading.Lock()
         self._label = None
         self.start.on_click(lambda event: self._begin_start())
-        self.stop.on_click(lambda event: guarded(self.status, STATUS_ID, ctx.session.stop, "experimenter"))
+        self.stop.on_click(lambda event: guarded(self.status, STATUS_ID, ctx.session.stop, "experimenter: practice over"))
+        self.fail.on_click(lambda event: guarded(self.status, STATUS_ID, ctx.session.fail, "experimenter: the task failed"))
         self.abort.on_click(lambda event: guarded(self.status, STATUS_ID, ctx.session.abort, "experimenter"))
         self.gripper.on_click(lambda event: guarded(self.status, STATUS_ID, self._gripper, event.target.value))
         self.mark_segment.on_click(lambda event: guarded(self.status, STATUS_ID, ctx.session.mark_segment))
@@ -98,8 +107,9 @@ class TrialControlPanel:
         else:
             label = f"Start {slot.label}"
         running = active is not None and active.state == TrialState.RUNNING
+        practice = running and active.kind == "practice"
         state = (label, active is None and slot is not None and ctx.preparing is None and not ctx.estop_latched,
-                 running, active is not None, running)
+                 practice, active is not None, running and not practice)
         if state == self._label:
             return
         self._label = state
@@ -107,5 +117,6 @@ class TrialControlPanel:
         self.start.disabled = not state[1]
         self.stop.disabled = not state[2]
         self.abort.disabled = not state[3]
+        self.fail.disabled = not state[4]
         self.mark_segment.disabled = not state[4]
         self.mark_edge.disabled = not state[4]

@@ -10,7 +10,7 @@ from console.context import ConsoleContext
 from console.display_text import clock_text
 
 STATE_COLORS = {
-    TrialState.COMPLETED: "#2b8a3e", TrialState.TIMED_OUT: "#2b8a3e", TrialState.RUNNING: "#e8590c",
+    TrialState.COMPLETED: "#2b8a3e", TrialState.TIMED_OUT: "#2b8a3e", TrialState.FAILED: "#a61e4d", TrialState.RUNNING: "#e8590c",
     TrialState.COUNTDOWN: "#e8590c", TrialState.ABORTED: "#868e96", TrialState.ESTOPPED: "#c92a2a",
     TrialState.INTERRUPTED: "#c92a2a",
 }

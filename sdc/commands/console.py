@@ -21,8 +21,9 @@ def add_console_arguments(parser, *, data_default: str) -> None:
                        help="no shadows in the 3D scene (much faster in a browser without a GPU)")
     group.add_argument("--session-seed", type=int, default=None, metavar="N",
                        help="seed of a new session (condition assignment, task orders; default random, always stored)")
-    group.add_argument("--practice", default="per_task", choices=("per_task", "once", "none"),
-                       help="practice phase for a new session: before every task (default), once, or none")
+    group.add_argument("--practice", default=None, choices=("once", "per_task", "none"),
+                       help="practice phase for a new session (default: the study's; the paper's is 'once': free-space "
+                            "direct mimicry before the first task), per_task (on each task's segments), or none")
 
 
 def console_config(args):

@@ -88,10 +88,12 @@ def test_countdown_spoken_trial_listed_and_estop_latch(console):
     session.mark_segment()
     clock.advance(2.5)
     assert c.current_display().big == "0:02.5"
-    session.stop()
+    c.step_panels()
+    assert tc.stop.disabled and not tc.fail.disabled and not tc.abort.disabled  # a trial: no "End practice"
+    click(tc.status, "sdc-trial-error", session.fail, "the block fell")
     c.step_panels()
     c.trial_list.refresh()
-    assert 'data-number="1" data-state="completed"' in c.trial_list.table.content
+    assert 'data-number="1" data-state="failed"' in c.trial_list.table.content
     assert c.current_display().phase == "ended"
 
     click(c.estop_status, "sdc-estop-status", c._estop)
@@ -120,7 +122,7 @@ def test_questionnaire_after_all_tasks_then_export(console):
         slot = session.next_slot("P01")
         session.start("P01", slot.task, slot.number)
         clock.advance(slot.countdown_s + 1.0)
-        session.stop()
+        session.fail()
     q.refresh()
     assert 'data-state="open"' in q.intro.content and q.submit.visible and len(q.items) == 10
     options = answer_options(7)
@@ -134,8 +136,11 @@ def test_questionnaire_after_all_tasks_then_export(console):
     assert "already submitted" in q.status.content
 
     name, data = c.export.build()
-    assert name == "session.zip"
+    import datetime
+
+    day = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")
+    assert name == f"session_{day}.zip"  # named after the session and its date
     with zipfile.ZipFile(io.BytesIO(data)) as archive:
         names = archive.namelist()
-    assert "session/session.sqlite3" in names and sum(n.endswith(".mcap") for n in names) == 18
+    assert f"session_{day}/session.sqlite3" in names and f"session_{day}/summaries/codebook.md" in names and sum(n.endswith(".mcap") for n in names) == 18
     assert any(n.endswith("questionnaire.csv") for n in names)

@@ -1,3 +1,4 @@
+import datetime
 import sqlite3
 import zipfile
 
@@ -10,6 +11,8 @@ from server import (
 )
 from server_helpers import one_of_each, run_trial_to_end
 
+P = "pilot_1_" + datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")
+"""The zip's name and top folder: the session's directory (sanitized) and the date it was created."""
 SAFE_MEMBER = r"^[A-Za-z0-9_-][A-Za-z0-9._-]*(/[A-Za-z0-9_-][A-Za-z0-9._-]*)*$"
 
 
@@ -37,22 +40,22 @@ def test_export_zip_holds_database_logs_and_csvs(session_dir, tmp_path):
     with zipfile.ZipFile(target) as zf:
         names = zf.namelist()
         assert set(names) == set(result.members)
-        assert all(n.startswith("pilot_1/") for n in names)
+        assert all(n.startswith(f"{P}/") for n in names)
         import re
         assert all(re.match(SAFE_MEMBER, n) for n in names), names
-        assert "pilot_1/session.sqlite3" in names
-        assert {"pilot_1/summaries/trials.csv", "pilot_1/summaries/participants.csv",
-                "pilot_1/summaries/questionnaire.csv"} <= set(names)
+        assert f"{P}/session.sqlite3" in names
+        assert {f"{P}/summaries/trials.csv", f"{P}/summaries/participants.csv",
+                f"{P}/summaries/questionnaire.csv"} <= set(names)
         logs = sorted(n for n in names if n.endswith(".mcap"))
-        assert len(logs) == 2 and logs[0].startswith("pilot_1/trials/P01/")
+        assert len(logs) == 2 and logs[0].startswith(f"{P}/trials/P01/")
         zf.extractall(tmp_path / "unzipped")
-    db = sqlite3.connect(tmp_path / "unzipped" / "pilot_1" / "session.sqlite3")
+    db = sqlite3.connect(tmp_path / "unzipped" / P / "session.sqlite3")
     assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     assert db.execute("SELECT state FROM trials ORDER BY id").fetchall() == [("failed",), ("completed",)]
     db.close()
     log = read_trial_log(tmp_path / "unzipped" / logs[0])
     assert "/solver/state" in log.topics()
-    trials_csv = (tmp_path / "unzipped" / "pilot_1" / "summaries" / "trials.csv").read_text().splitlines()
+    trials_csv = (tmp_path / "unzipped" / P / "summaries" / "trials.csv").read_text().splitlines()
     assert len(trials_csv) == 3
 
 
@@ -92,7 +95,7 @@ def test_stray_files_and_symlinks_are_not_exported(session_dir, tmp_path):
         names = zf.namelist()
         for n in names:
             assert b"outside the data directory" not in zf.read(n)
-    assert "pilot_1/trials/P01/we_ird_name.mcap" in names
+    assert f"{P}/trials/P01/we_ird_name.mcap" in names
     assert not any("evil" in n or "link" in n or "notes" in n for n in names)
     assert len(result.skipped) == 3
 
@@ -106,7 +109,7 @@ def test_safe_component():
 
 def test_download_bytes_and_cli(session_dir, tmp_path, capsys):
     data = export_session_bytes(session_dir)
-    assert data[:2] == b"PK" and export_filename(session_dir) == "pilot_1.zip"
+    assert data[:2] == b"PK" and export_filename(session_dir) == f"{P}.zip"
     target = tmp_path / "cli.zip"
     assert sdc_main(["export", str(session_dir), "--to", str(target)]) == 0
     assert "wrote" in capsys.readouterr().out and zipfile.is_zipfile(target)
