@@ -54,7 +54,7 @@ def _record_a_toy_on_peg_trial(directory, n_ticks: int = 120):
                                                        ideal=ideal, projection=command, hand=hand,
                                                        segment=0).to_bytes())
             clock.advance(0.01)
-        s.stop()
+        s.fail("the recording ends here")
         path = directory / s.trial(info.id).log_path
     return path, qs
 

@@ -76,11 +76,11 @@ def test_a_withdrawn_participant_may_answer_and_gets_no_more_trials(tmp_path):
         s.withdraw("P01", "felt unwell")
         with pytest.raises(ValueError, match="withdrawn"):
             s.start("P01")
-        s.submit_questionnaire("P01", [4, 5, 3, 4, 4, 6, 2, 4, 7, None])
-        assert s.questionnaire("P01") == [4, 5, 3, 4, 4, 6, 2, 4, 7, None]  # stored, not just accepted
+        s.submit_questionnaire("P01", [4, 5, 3, 4, 4, 6, 2, 4, 7, DECLINED])
+        assert s.questionnaire("P01") == [4, 5, 3, 4, 4, 6, 2, 4, 7, DECLINED]  # stored, not just accepted
         with pytest.raises(QuestionnaireError, match="already submitted"):
             s.submit_questionnaire("P01", [1] * 10)
         rows = (tmp_path / "s" / "summaries" / "questionnaire.csv").read_text().splitlines()
-        assert [r for r in rows if r.startswith("P01,")][0].endswith(",4,5,3,4,4,6,2,4,7,")
+        assert [r for r in rows if r.startswith("P01,")][0].endswith(",4,5,3,4,4,6,2,4,7,prefer_not_to_answer")
     with Session.open(tmp_path / "s", clock=FakeClock()) as again:  # in the database, not in memory
-        assert again.questionnaire("P01") == [4, 5, 3, 4, 4, 6, 2, 4, 7, None]
+        assert again.questionnaire("P01") == [4, 5, 3, 4, 4, 6, 2, 4, 7, DECLINED]
