@@ -161,9 +161,8 @@ def test_the_written_tables_hold_the_same_tests_as_computed_by_hand(tmp_path):
                 b.trial(pid, "complete", times=(t_end / 3, 2 * t_end / 3, t_end))
             else:
                 b.trial(pid, "timeout")
-        # p as server.summary.trial_rows gives it to the analysis: rounded to 6 decimals (that alone
-        # moves F by 3e-6 relative, which the old 1e-5 tolerance hid)
-        L_toy[pid] = (cond, (1 + round((120 - t_after) / 120, 6)) / (1 + 0.5))
+        # p at full precision, as server.summary.trial_rows gives it to the analysis (issue 13: no rounding)
+        L_toy[pid] = (cond, (1 + (120 - t_after) / 120) / (1 + 0.5))
         answers = [int(x) for x in rng.integers(1, 8, 10)]
         answers_of[pid] = (cond, answers)
         b.session.submit_questionnaire(pid, answers)
@@ -177,11 +176,11 @@ def test_the_written_tables_hold_the_same_tests_as_computed_by_hand(tmp_path):
     with open(tmp_path / "out" / "tests.csv") as f:
         rows = {(r["measure"], r["comparison"]): r for r in csv.DictReader(f)}
     anova = rows[("L toy_on_peg", "sdc, svf, direct, overhelp")]
-    # computed to float precision, written with the CSV's 6 significant digits (tables._cell)
+    # computed to float precision and written at full precision (tables._cell: repr round-trips)
     computed = next(t for t in result.tests if t.measure == "L toy_on_peg" and t.test == "anova")
     assert computed.statistic == pytest.approx(F, rel=1e-9) and computed.p == pytest.approx(p, rel=1e-9)
-    assert anova["statistic"] == f"{F:.6g}" and anova["df"] == "3, 4"
-    assert anova["p"] == f"{p:.6g}"
+    assert float(anova["statistic"]) == computed.statistic and anova["df"] == "3, 4"
+    assert float(anova["p"]) == computed.p
     # goal understanding: q8, q9 inverted (8 - x), q10; the score is their mean
     scores = {r["participant"]: r for r in result.scores}
     for pid, (cond, a) in answers_of.items():

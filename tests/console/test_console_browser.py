@@ -60,12 +60,12 @@ def test_register_run_trial_export_and_scene(demo, browser, tmp_path):
 
     # Practice: countdown (shown large in both views), control, stop.
     tab(page, "Trial")
-    press(page.get_by_role("button", name="Start practice of"))
+    press(page.get_by_role("button", name="Start practice"))
     wait_for_attribute(page, "#sdc-console-display", "data-phase", "countdown", 30)
     wait_for_attribute(viewer, "#sdc-participant-display", "data-phase", "countdown", 5)
     wait_for_attribute(page, "#sdc-console-display", "data-phase", "running", 10)
     page.wait_for_timeout(1000)
-    press(button(page, "Stop (completed)"))
+    press(button(page, "End practice (completed)"))
     first_task = page.locator("#sdc-trial-list tr[data-number='0']").first.get_attribute("data-task")
     wait_for_attribute(page, f"#sdc-trial-list tr[data-task='{first_task}'][data-number='0']", "data-state", "completed", 10)
 

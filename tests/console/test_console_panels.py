@@ -129,10 +129,13 @@ def test_questionnaire_after_all_tasks_then_export(console):
     for item, rating in zip(q.items, [5, 6, 4, 4, 5, 6, 6, 5, 2, None]):
         item.value = UNANSWERED if rating is None else options[rating]
     click(q.status, "sdc-questionnaire-error", q._submit)
-    assert session.questionnaire("P01") == [5, 6, 4, 4, 5, 6, 6, 5, 2, None]
+    assert "item 10" in q.status.content and session.questionnaire("P01") is None  # incomplete: refused, named
+    q.items[9].value = options[3]
+    click(q.status, "sdc-questionnaire-error", q._submit)
+    assert session.questionnaire("P01") == [5, 6, 4, 4, 5, 6, 6, 5, 2, 3]
     q.refresh()
     assert 'data-state="submitted"' in q.intro.content
-    click(q.status, "sdc-questionnaire-error", q._submit)
+    click(q.status, "sdc-questionnaire-error", session.submit_questionnaire, "P01", [4] * 10)
     assert "already submitted" in q.status.content
 
     name, data = c.export.build()
