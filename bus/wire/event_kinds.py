@@ -68,7 +68,8 @@ class KindSpec:
 
 ANY_ROLE = ROLES
 SEGMENT = Field("int", 0, MAX_SEGMENTS - 1, required=True)
-TRIAL = Field("int", 1, MAX_TRIAL)
+TRIAL = Field("int", 0, MAX_TRIAL)
+"""A trial number in a solver event: 1..N, 0 for a practice phase (issue 13)."""
 COUNT = Field("int", 0, MAX_COUNT)
 TEXT = Field("str")
 

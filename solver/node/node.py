@@ -263,7 +263,7 @@ class SolverNode:
         step = rs.step
         if step.completed:
             self.reporter.event("segment.complete", f"segment {step.completed_name!r} complete",
-                                task=self.run.task, trial=self.run.trial, segment=step.segment_index - 1,
+                                task=self.run.task, trial=self.run.trial, segment=(step.segment_index - 1) % len(self.run.machine.segments),
                                 name=step.completed_name, source_kind="rig")
         if rs.edge_hit:
             self.reporter.event("edge.hit", "the tool hit the pan's edge", task=self.run.task, trial=self.run.trial,

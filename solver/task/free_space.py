@@ -22,7 +22,8 @@ class FreeSpaceMachine:
     segments: list = []
     curve = None
     laps = None
-    index = FREE_SPACE_SEGMENT
+    index = 0
+    """Segments completed (none: there are none)."""
     passes = 0
     done = False
     segment = None

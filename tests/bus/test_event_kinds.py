@@ -28,7 +28,7 @@ def test_the_forged_segment_event_is_refused_naming_the_sender_it_needs():
     ({"segment": True}, r"detail.segment must be an int"),
     ({"segment": "2"}, r"detail.segment must be an int"),
     ({}, r"detail.segment is required"),
-    ({"segment": 1, "trial": 0}, r"detail.trial must be in \[1, 1000\]"),
+    ({"segment": 1, "trial": -1}, r"detail.trial must be in \[0, 1000\]"),  # 0: a practice phase (issue 13)
 ])
 def test_a_solver_segment_event_out_of_range_is_refused_with_the_field(detail, reason):
     with pytest.raises(WireError, match=reason):
