@@ -27,6 +27,8 @@ def add_bus_arguments(parser) -> None:
     group.add_argument("--zenoh-port", type=int, metavar="PORT", help="loopback rendezvous port (default 7447)")
     group.add_argument("--connect", action="append", metavar="ENDPOINT", help="Zenoh endpoint to connect to, e.g. tcp/192.168.1.10:7447 (repeatable)")
     group.add_argument("--listen", action="append", metavar="ENDPOINT", help="Zenoh endpoint to listen on, e.g. tcp/192.168.1.20:7447 (repeatable)")
+    group.add_argument("--router", metavar="ENDPOINT",
+                       help="join the Zenoh router at ENDPOINT (sdc router) as its client, e.g. tcp/192.168.1.10:7447")
     group.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
     if "--robot" not in parser._option_string_actions:  # the arm (sdc.robot_argument applies it)
         group.add_argument("--robot", metavar="NAME|FILE", help="arm: hubo, panda, ur5 or a robot description .yaml (default: the rig file's robot:)")
@@ -36,7 +38,7 @@ def rig_from_args(args, **sections: dict) -> RigConfig:
     """The rig file with the shared options and ``sections`` overrides applied (validated)."""
     setup_logging(getattr(args, "verbose", False))
     rig = load_rig_config(args.rig_config)
-    zenoh = {"port": args.zenoh_port, "connect": args.connect, "listen": args.listen}
+    zenoh = {"port": args.zenoh_port, "connect": args.connect, "listen": args.listen, "router": getattr(args, "router", None)}
     top = {"name": args.rig} if args.rig else {}
     rig = with_overrides(rig, zenoh=zenoh, **sections)
     if top:

@@ -64,7 +64,9 @@ class ZenohSettings(_Section):
     connect: list[str] | None = None
     """Explicit connect endpoints (e.g. ``tcp/192.168.1.10:7447``); None = the rendezvous port."""
     router: str | None = None
-    """Endpoint of a Zenoh router to connect to (e.g. ``tcp/192.168.1.10:7447``); replaces the rendezvous port."""
+    """Endpoint of a Zenoh router to connect to (e.g. ``tcp/192.168.1.10:7447``); replaces the rendezvous port.
+    A ``peer`` given a router joins as its Zenoh *client*: a router relays everything for its clients and,
+    since Zenoh 1.10, nothing between peers (see :func:`bus.zenoh_transport.effective_mode`)."""
     multicast_scouting: bool = False
     """Zenoh multicast scouting (off: it finds peers over every interface, not only loopback)."""
     gossip: bool = True
@@ -72,7 +74,8 @@ class ZenohSettings(_Section):
     connect_retry_max_s: float = pydantic.Field(default=1.0, gt=0.0, le=60.0)
     """Longest wait between two attempts to (re)connect a connect endpoint (s)."""
     config_file: Path | None = None
-    """A Zenoh JSON5 config file used as is instead of everything above (relative to the rig file)."""
+    """A Zenoh JSON5 config file used instead of everything above (relative to the rig file); ``listen``,
+    ``connect`` or ``router`` given as well (here or on the command line) replace its endpoints."""
 
 
 class MocapSettings(_Section):

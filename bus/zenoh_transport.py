@@ -18,14 +18,19 @@ from __future__ import annotations
 import json
 import queue
 import threading
+import time
+import zlib
 
 import zenoh
 
 from bus.errors import TransportError
 from bus.keyexpr import check_key
 from bus.keys import PRIORITIES
+from bus.rate_limited_log import RateLimitedLog
 from bus.rig_config import LivelinessSettings, RigConfig, ZenohSettings
 from bus.transport import Callback, LivelinessCallback, LivelinessToken, Publisher, Subscription, Transport, log, safe_call
+
+rate_limited = RateLimitedLog(log)
 
 KEEP_ALIVE_PER_LEASE = 4
 """Keep-alive messages sent per lease period."""
@@ -42,9 +47,26 @@ def loopback(port: int) -> str:
     return f"tcp/127.0.0.1:{port}"
 
 
+def effective_mode(settings: ZenohSettings, mode: str | None = None) -> str:
+    """The Zenoh mode this process runs in: ``mode`` (``sdc router`` passes ``"router"``), else the
+    setting, except that a peer given a ``router`` joins as its client.
+
+    Why: since Zenoh 1.10 a router relays nothing between two peers connected to it (its
+    ``peers_failover_brokering`` is deprecated and has no effect; upstream's own test of it is
+    ignored, eclipse-zenoh/zenoh#2224): peers must reach each other directly, through the endpoints
+    gossip tells them. A peer listening only on loopback on another host cannot be reached, so the
+    README's router recipe carried liveliness tokens but no data (issue 11). A router relays
+    everything for its clients.
+    """
+    mode = mode or settings.mode
+    if mode == "peer" and settings.router:
+        return "client"
+    return mode
+
+
 def endpoints(settings: ZenohSettings, *, mode: str | None = None) -> tuple[list[str], list[str], bool]:
     """``(listen, connect, listen_must_succeed)`` of the scheme in :class:`ZenohSettings` for ``mode``."""
-    mode = mode or settings.mode
+    mode = effective_mode(settings, mode)
     rendezvous = loopback(settings.port)
     if mode == "router":
         listen = settings.listen if settings.listen is not None else [rendezvous]
@@ -63,7 +85,7 @@ def endpoints(settings: ZenohSettings, *, mode: str | None = None) -> tuple[list
 
 def build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mode: str | None = None, base_dir=None,
                  security=None) -> zenoh.Config:
-    """The ``zenoh.Config`` for these settings (a ``config_file`` is loaded as is); ``security``, a
+    """The ``zenoh.Config`` for these settings (see :func:`_build_config`); ``security``, a
     :class:`bus.zenoh_security.SecurityPlan`, adds authentication and access control last."""
     config = _build_config(settings, liveliness, mode=mode, base_dir=base_dir)
     if security is not None:
@@ -79,17 +101,57 @@ def _insert(config: zenoh.Config, values: dict) -> None:
             raise TransportError(f"zenoh config {key}={value!r} rejected: {exc}") from None
 
 
+def _lan_reachability_warning(mode: str, listen: list[str], connect: list[str]) -> str | None:
+    """A warning when a peer connects beyond loopback but listens only on loopback (None: fine)."""
+    def on_loopback(endpoint: str) -> bool:
+        host = endpoint.split("/", 1)[-1].rsplit(":", 1)[0].strip("[]")
+        return host.startswith("127.") or host in ("localhost", "::1")
+
+    if mode == "peer" and any(not on_loopback(e) for e in connect) and all(on_loopback(e) for e in listen):
+        return (f"this peer connects to {', '.join(e for e in connect if not on_loopback(e))} but listens only on "
+                f"{', '.join(listen) or 'nothing'}: peers on other hosts cannot reach it, and nothing relays between "
+                "peers (a router relays only for clients): give --listen tcp/<this host's LAN address>:<port>, or use "
+                "--router tcp/<router>:7447 to join a router as its client")
+    return None
+
+
+def _merge_endpoints(config: zenoh.Config, settings: ZenohSettings, path) -> None:
+    """Put the endpoints given in the rig file or on the command line into a loaded ``config_file``."""
+    given = {"listen/endpoints": settings.listen, "connect/endpoints": settings.connect if settings.connect is not None
+             else ([settings.router] if settings.router else None)}
+    for key, value in given.items():
+        if value is None:
+            continue
+        try:
+            config.insert_json5(key, json.dumps(value))
+        except Exception as exc:
+            raise TransportError(f"zenoh.config_file {path}: {key}={value!r} (from --listen/--connect or the rig file) "
+                                 f"rejected: {exc}") from None
+        log.info("bus: zenoh.config_file %s: %s replaced by %s (from --listen/--connect or the rig file)", path, key, value)
+
+
 def _build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mode: str | None = None, base_dir=None) -> zenoh.Config:
+    """The ``zenoh.Config`` for these settings, before security.
+
+    A ``config_file`` is loaded as the base; endpoints given as well (``listen``, ``connect`` or
+    ``router``, from the rig file or ``--listen``/``--connect``) replace the file's, and the log says
+    so (they were silently dropped before, issue 11). Everything else stays as the file says.
+    """
     if settings.config_file is not None:
         path = settings.config_file
         if base_dir is not None and not path.is_absolute():
             path = base_dir / path
         try:
-            return zenoh.Config.from_file(str(path))
+            config = zenoh.Config.from_file(str(path))
         except Exception as exc:  # zenoh raises its own ZError
             raise TransportError(f"zenoh.config_file {path}: {exc}") from None
-    mode = mode or settings.mode
+        _merge_endpoints(config, settings, path)
+        return config
+    mode = effective_mode(settings, mode)
     listen, connect, must_listen = endpoints(settings, mode=mode)
+    warning = _lan_reachability_warning(mode, listen, connect)
+    if warning:
+        log.warning("bus: %s", warning)
     lease_ms = int(round(liveliness.lease_s * 1000))
     retry_ms = int(round(settings.connect_retry_max_s * 1000))
     values = {
@@ -115,12 +177,18 @@ def _build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mo
 
 
 class _Handle:
-    def __init__(self, transport: "ZenohTransport", zobj) -> None:
+    """Something declared on the session: ``declare(session)`` makes its Zenoh object, again after a rebuild."""
+
+    def __init__(self, transport: "ZenohTransport", declare) -> None:
         self._transport = transport
-        self._zobj = zobj
+        self._declare = declare
         self._closed = False
         with transport._lock:
+            self._zobj = declare(transport.session)
             transport._handles.add(self)
+
+    def _redeclare(self, session) -> None:
+        self._zobj = self._declare(session)
 
     def close(self) -> None:
         if self._closed:
@@ -128,38 +196,74 @@ class _Handle:
         self._closed = True
         with self._transport._lock:
             self._transport._handles.discard(self)
-        try:
-            self._zobj.undeclare()
-        except Exception:  # already gone with its session
-            pass
+            try:
+                self._zobj.undeclare()
+            except Exception:  # already gone with its session
+                pass
 
 
 class _ZSubscription(_Handle, Subscription):
     pass
 
 
+class _ZWatch(_Handle, Subscription):
+    """A liveliness watch: remembers the keys it reported alive, to report them gone across a rebuild."""
+
+    def __init__(self, transport, declare_with, on_change) -> None:
+        self.alive: set[str] = set()
+        self._on_change = on_change
+        super().__init__(transport, declare_with(self._changed))
+
+    def _changed(self, key: str, alive: bool) -> None:
+        (self.alive.add if alive else self.alive.discard)(key)
+        safe_call(self._on_change, key, alive)
+
+    def forget_all(self) -> None:
+        """Report every key gone (a rebuilt session's watch reports the live ones again, from history)."""
+        for key in sorted(self.alive):
+            self._changed(key, False)
+
+
 class _ZToken(_Handle, LivelinessToken):
-    def __init__(self, transport, zobj, key: str) -> None:
+    def __init__(self, transport, declare, key: str) -> None:
         self.key = key
-        super().__init__(transport, zobj)
+        super().__init__(transport, declare)
 
 
 class _ZPublisher(_Handle, Publisher):
-    def __init__(self, transport, zobj, key: str, reliable: bool) -> None:
+    def __init__(self, transport, declare, key: str, reliable: bool) -> None:
         self.key = key
         self.reliable = reliable
-        super().__init__(transport, zobj)
+        self._tag = key_tag(key)
+        super().__init__(transport, declare)
 
     def put(self, payload: bytes) -> None:
         if self._closed:
             raise TransportError(f"publisher on {self.key!r} is closed")
-        self._zobj.put(_payload(self.key, payload))
+        try:
+            self._zobj.put(_payload(self.key, payload), attachment=self._tag)
+        except TransportError:
+            raise
+        except Exception:
+            if not self._transport._rebuilding:
+                raise
+            # the session is being rebuilt: this sample is dropped, as a congested latest-wins one would be
 
 
 def _payload(key: str, payload) -> bytes:
     if not isinstance(payload, (bytes, bytearray, memoryview)):
         raise TransportError(f"payload on {key!r} must be bytes; got {type(payload).__name__}")
     return bytes(payload)
+
+
+def key_tag(key: str) -> bytes:
+    """The attachment every put carries: the CRC-32 of its key (4 bytes, big-endian).
+
+    A receiver compares it with the key Zenoh says the sample arrived on: after a reconnect Zenoh
+    1.10 can resolve a peer's key-expression ids to the wrong keys (see :class:`ZenohTransport`),
+    and a payload of one key is then handed to another key's subscribers, under that other key.
+    """
+    return zlib.crc32(key.encode()).to_bytes(4, "big")
 
 
 def _congestion(reliable: bool):
@@ -181,8 +285,8 @@ class _Sender:
 
     FLUSH_TIMEOUT_S = 2.0
 
-    def __init__(self, session) -> None:
-        self._session = session
+    def __init__(self, transport: "ZenohTransport") -> None:
+        self._transport = transport
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
         self._thread = threading.Thread(target=self._run, name="zenoh-sender", daemon=True)
         self._thread.start()
@@ -196,14 +300,23 @@ class _Sender:
             if item is _CLOSE:
                 return
             key, payload, options = item
-            try:
-                self._session.put(key, payload, **options)
-            except Exception:  # noqa: BLE001 - the session may be closing; a lost event is logged
-                log.debug("bus: put on %s failed", key, exc_info=True)
+            for _ in range(3):  # a put that lands in a rebuild is tried again on the new session
+                try:
+                    self._transport.session.put(key, payload, attachment=key_tag(key), **options)
+                    break
+                except Exception:  # noqa: BLE001 - the session may be closing or rebuilding
+                    if not self._transport._rebuilding:
+                        log.debug("bus: put on %s failed", key, exc_info=True)
+                        break
+                    self._transport._rebuilt.wait(2.0)
 
     def close(self) -> None:
         self._queue.put(_CLOSE)
         self._thread.join(self.FLUSH_TIMEOUT_S)
+
+
+REBUILD_MIN_INTERVAL_S = 2.0
+"""At most one session rebuild per this many seconds (s)."""
 
 
 class ZenohTransport(Transport):
@@ -211,6 +324,29 @@ class ZenohTransport(Transport):
 
     ``settings``/``liveliness`` default to the rig defaults (peer on loopback, port 7447, lease 1 s);
     ``mode`` overrides ``settings.mode`` (``sdc router`` passes ``"router"``).
+
+    **Stale key mappings after a reconnect (issue 11), and what this class does about them.** Zenoh
+    sends a declared key as a numeric id that the sender maps per connection ("face"). When a link
+    is out for about a lease, one side's lease can expire while the other's does not: the expired
+    side opens a new transport (a new face, its ids numbered from 1 again) and the other side, still
+    holding the old transport with the same peer id, takes the new link into it (Zenoh 1.10's
+    ``init_existing_transport_unicast`` -> ``add_link``; the max-links check counts only inbound
+    links, so with mutual ``--connect`` it passes). The old face keeps its id table, and a
+    re-declared id that maps elsewhere is refused with "Resource N remapped. Remapping unsupported!"
+    (``register_expr``): from then on that peer's samples are delivered to the subscribers of
+    whatever key the id used to mean, under that key, and the other direction's ids are unknown to
+    the new face (those streams stop). Reproduced in tests/integration/test_routing_fault_netns.py.
+    Two defences:
+
+    - every put carries :func:`key_tag` as its attachment and every received sample is checked
+      against the key it arrived on; a mismatch is dropped (``misrouted`` counts them), never handed
+      to the callback;
+    - the session is rebuilt (a new Zenoh session, so a new peer id, with every subscription,
+      publisher, token and watch declared again) when a transport to a peer id it had lost comes back
+      (the side that reconnected cannot know whether the other kept its stale face) and when a
+      misrouted sample is seen. The peer then meets a new id: fresh faces on both sides.
+      ``rebuilds`` counts them. Liveliness watches report every token gone and the live ones again,
+      so a rebuild reads as the peers lost and found (a trial in progress is interrupted).
     """
 
     def __init__(
@@ -223,17 +359,35 @@ class ZenohTransport(Transport):
         security=None,
     ) -> None:
         self.settings: ZenohSettings = settings or ZenohSettings()
-        self.mode: str = mode or self.settings.mode
-        config = build_config(self.settings, liveliness or LivelinessSettings(), mode=self.mode, base_dir=base_dir, security=security)
-        self._lock = threading.Lock()
+        self.mode: str = effective_mode(self.settings, mode)
+        self._liveliness = liveliness or LivelinessSettings()
+        self._base_dir = base_dir
+        self._security = security
+        self._lock = threading.RLock()
         self._handles: set[_Handle] = set()
         self._closed = False
+        self._rebuilding = False
+        self._rebuilt = threading.Event()
+        self._rebuild_lock = threading.Lock()
+        self._last_rebuild = -1e9
+        self._lost_peers: set[str] = set()
+        self._tags: dict[str, bytes] = {}
+        self.misrouted = 0
+        """Samples dropped because their key tag did not match the key they arrived on."""
+        self.rebuilds = 0
+        """Times the Zenoh session was rebuilt (see the class docstring)."""
+        self.session = self._open()
+        self._sender = _Sender(self)
+
+    def _open(self):
+        config = build_config(self.settings, self._liveliness, mode=self.mode, base_dir=self._base_dir, security=self._security)
         try:
-            self.session = zenoh.open(config)
+            session = zenoh.open(config)
         except Exception as exc:
             listen, connect, _ = endpoints(self.settings, mode=self.mode)
             raise TransportError(f"cannot open a Zenoh {self.mode} (listen {listen}, connect {connect}): {exc}") from None
-        self._sender = _Sender(self.session)
+        self._transport_events = session.info.declare_transport_events_listener(self._on_transport_event)
+        return session
 
     @classmethod
     def from_rig(cls, rig: RigConfig, *, mode: str | None = None, role: str = "tool") -> "ZenohTransport":
@@ -242,18 +396,77 @@ class ZenohTransport(Transport):
         from bus.zenoh_security import security_plan
 
         base = rig.source.parent if rig.source is not None else None
-        security = security_plan(rig, role=role, mode=mode or rig.zenoh.mode)
+        security = security_plan(rig, role=role, mode=effective_mode(rig.zenoh, mode))
         return cls(rig.zenoh, rig.liveliness, mode=mode, base_dir=base, security=security)
 
     @property
     def zid(self) -> str:
-        """This session's Zenoh id."""
+        """This session's Zenoh id (a new one after each rebuild)."""
         return str(self.session.zid())
 
     def _check_open(self) -> None:
         if self._closed:
             raise TransportError("transport is closed")
 
+    # -- stale key mappings: detection and rebuild ---------------------------------------------------
+    def _on_transport_event(self, event) -> None:
+        peer = str(event.transport.zid)
+        if event.kind == zenoh.SampleKind.DELETE:
+            self._lost_peers.add(peer)
+        elif peer in self._lost_peers:
+            self._lost_peers.discard(peer)
+            self._schedule_rebuild(f"the transport to peer {peer} came back after it was lost")
+
+    def _tag_matches(self, key: str, sample) -> bool:
+        attachment = sample.attachment
+        if attachment is None:
+            return True  # a sender that is not a ZenohTransport (e.g. Zenoh's own tools): nothing to check
+        tag = self._tags.get(key)
+        if tag is None:
+            tag = self._tags[key] = key_tag(key)
+        if attachment.to_bytes() == tag:
+            return True
+        self.misrouted += 1
+        rate_limited.warning("misrouted", "bus: dropped a sample that arrived on %s but was published on another key "
+                             "(stale Zenoh key mapping after a reconnect); %d so far", key, self.misrouted)
+        self._schedule_rebuild(f"a sample for another key arrived on {key}")
+        return False
+
+    def _schedule_rebuild(self, reason: str) -> None:
+        if self._closed or time.monotonic() - self._last_rebuild < REBUILD_MIN_INTERVAL_S:
+            return
+        self._last_rebuild = time.monotonic()
+        threading.Thread(target=self.rebuild, args=(reason,), name="zenoh-rebuild", daemon=True).start()
+
+    def rebuild(self, reason: str = "asked") -> None:
+        """Close the Zenoh session and open a new one (a new peer id), declaring everything again."""
+        with self._rebuild_lock:
+            if self._closed:
+                return
+            log.warning("bus: rebuilding the Zenoh session: %s", reason)
+            self._rebuilt.clear()
+            self._rebuilding = True
+            try:
+                with self._lock:
+                    handles = list(self._handles)
+                    old = self.session
+                    try:
+                        old.close()
+                    except Exception:  # noqa: BLE001 - already closing
+                        pass
+                    self._lost_peers.clear()
+                    self.session = self._open()
+                    for handle in handles:
+                        if isinstance(handle, _ZWatch):
+                            handle.forget_all()
+                    for handle in handles:
+                        handle._redeclare(self.session)
+                self.rebuilds += 1
+            finally:
+                self._rebuilding = False
+                self._rebuilt.set()
+
+    # -- the Transport interface ---------------------------------------------------------------------
     def publish(self, key: str, payload: bytes, *, reliable: bool = True) -> None:
         self._check_open()
         self._sender.put(check_key(key), _payload(key, payload),
@@ -261,30 +474,37 @@ class ZenohTransport(Transport):
 
     def declare_publisher(self, key: str, *, reliable: bool, express: bool = False, priority: str = "data") -> Publisher:
         self._check_open()
-        zpub = self.session.declare_publisher(check_key(key), congestion_control=_congestion(reliable), express=bool(express),
-                                              priority=_priority(priority))
-        return _ZPublisher(self, zpub, key, bool(reliable))
+        check_key(key)
+        options = {"congestion_control": _congestion(reliable), "express": bool(express), "priority": _priority(priority)}
+        return _ZPublisher(self, lambda session: session.declare_publisher(key, **options), key, bool(reliable))
 
     def subscribe(self, key_expr: str, callback: Callback) -> Subscription:
         self._check_open()
+        check_key(key_expr, wildcards=True)
 
         def on_sample(sample) -> None:
-            safe_call(callback, str(sample.key_expr), sample.payload.to_bytes())
+            key = str(sample.key_expr)
+            if self._tag_matches(key, sample):
+                safe_call(callback, key, sample.payload.to_bytes())
 
-        return _ZSubscription(self, self.session.declare_subscriber(check_key(key_expr, wildcards=True), on_sample))
+        return _ZSubscription(self, lambda session: session.declare_subscriber(key_expr, on_sample))
 
     def declare_liveliness(self, key: str) -> LivelinessToken:
         self._check_open()
-        return _ZToken(self, self.session.liveliness().declare_token(check_key(key)), key)
+        check_key(key)
+        return _ZToken(self, lambda session: session.liveliness().declare_token(key), key)
 
     def watch_liveliness(self, key_expr: str, on_change: LivelinessCallback) -> Subscription:
         self._check_open()
+        check_key(key_expr, wildcards=True)
 
-        def on_sample(sample) -> None:
-            safe_call(on_change, str(sample.key_expr), sample.kind == zenoh.SampleKind.PUT)
+        def declare_with(changed):
+            def on_sample(sample) -> None:
+                changed(str(sample.key_expr), sample.kind == zenoh.SampleKind.PUT)
 
-        zsub = self.session.liveliness().declare_subscriber(check_key(key_expr, wildcards=True), on_sample, history=True)
-        return _ZSubscription(self, zsub)
+            return lambda session: session.liveliness().declare_subscriber(key_expr, on_sample, history=True)
+
+        return _ZWatch(self, declare_with, on_change)
 
     def close(self) -> None:
         with self._lock:

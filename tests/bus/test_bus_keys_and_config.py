@@ -142,5 +142,6 @@ def test_default_zenoh_endpoints_are_loopback_only():
     assert listen == ["tcp/127.0.0.1:7447", "tcp/127.0.0.1:0"] and connect == ["tcp/127.0.0.1:7447"] and not must
     assert endpoints(cfg.zenoh, mode="router") == (["tcp/127.0.0.1:7447"], [], True)
     lan = rig_config_from_dict({"zenoh": {"router": "tcp/192.168.1.10:7447"}}).zenoh
-    assert endpoints(lan) == (["tcp/127.0.0.1:0"], ["tcp/192.168.1.10:7447"], False)
+    # a peer given a router joins as its client (a Zenoh 1.10 router relays nothing between peers): no listener
+    assert endpoints(lan) == ([], ["tcp/192.168.1.10:7447"], False)
     assert not cfg.zenoh.multicast_scouting

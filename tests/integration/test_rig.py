@@ -33,8 +33,8 @@ QUAT = np.array([0.0, 0.0, 0.0, 1.0])
 class Bus:
     """This test's peer: records events, robot states and commands with their arrival times."""
 
-    def __init__(self, port: int, *, plays_mocap: bool = False) -> None:
-        rig = with_overrides(load_rig_config(), zenoh={"port": port})
+    def __init__(self, port: int, *, plays_mocap: bool = False, zenoh: dict | None = None) -> None:
+        rig = with_overrides(load_rig_config(), zenoh={"port": port, **(zenoh or {})})
         self.keys = RigKeys(rig.name)
         self.transport = ZenohTransport.from_rig(rig)
         self.events: list[tuple[float, Event]] = []
