@@ -18,6 +18,8 @@ from __future__ import annotations
 import collections
 import itertools
 import json
+import os
+import socket
 import threading
 import time
 from dataclasses import dataclass
@@ -43,6 +45,10 @@ class PeerClock:
     """Smallest recent round trip (s): twice the link latency, plus both processes' reaction time."""
     age_s: float
     """Time since the last answer (s)."""
+    host: str = ""
+    """The responder's host name (as it reports it)."""
+    pid: int = 0
+    """The responder's process id on its host."""
 
 
 class ClockResponder:
@@ -51,6 +57,7 @@ class ClockResponder:
     def __init__(self, transport: Transport, keys: RigKeys, source: str, *, clock_ns=now_ns) -> None:
         self.source = source
         self._clock_ns = clock_ns
+        self._where = {"host": socket.gethostname()[:128], "pid": os.getpid()}
         self._pub = transport.declare_publisher(keys.clock_pong, **PONG_DELIVERY)
         self._sub = transport.subscribe(keys.clock_ping, self._on_ping)
 
@@ -59,7 +66,7 @@ class ClockResponder:
         try:
             ping = json.loads(payload)
             reply = {"asker": str(ping["asker"])[:128], "id": int(ping["id"]), "t1": int(ping["t1"]), "t2": t2,
-                     "responder": self.source}
+                     "responder": self.source, **self._where}
         except (ValueError, KeyError, TypeError):
             return
         try:
@@ -85,6 +92,7 @@ class ClockProbe:
         self._lock = threading.Lock()
         self._samples: dict[str, collections.deque] = {}
         self._last: dict[str, float] = {}
+        self._where: dict[str, tuple[str, int]] = {}
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._sub = transport.subscribe(keys.clock_pong, self._on_pong)
@@ -114,6 +122,7 @@ class ClockProbe:
             if pong["asker"] != self.asker:
                 return
             t1, t2, who = int(pong["t1"]), int(pong["t2"]), str(pong["responder"])[:128]
+            where = (str(pong.get("host", ""))[:128], int(pong.get("pid", 0)))
         except (ValueError, KeyError, TypeError):
             return
         rtt = t3 - t1
@@ -122,16 +131,19 @@ class ClockProbe:
         with self._lock:
             self._samples.setdefault(who, collections.deque(maxlen=KEEP)).append((rtt, t2 - (t1 + t3) / 2))
             self._last[who] = time.monotonic()
+            self._where[who] = where
 
     def offset(self, responder: str) -> PeerClock | None:
         """The responder's clock as seen from here (None before its first answer)."""
         with self._lock:
             samples = list(self._samples.get(responder, ()))
             last = self._last.get(responder)
+            host, pid = self._where.get(responder, ("", 0))
         if not samples:
             return None
         rtt, offset = min(samples)
-        return PeerClock(offset_s=offset / 1e9, uncertainty_s=rtt / 2e9, rtt_s=rtt / 1e9, age_s=time.monotonic() - last)
+        return PeerClock(offset_s=offset / 1e9, uncertainty_s=rtt / 2e9, rtt_s=rtt / 1e9, age_s=time.monotonic() - last,
+                         host=host, pid=pid)
 
     def responders(self) -> list[str]:
         """Every responder heard from so far."""

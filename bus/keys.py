@@ -77,14 +77,18 @@ streams uses only the newest sample, so a dropped one is superseded by the next.
 :data:`bus.zenoh_transport.QUEUE_BATCHES` batches per priority (Zenoh's default, 2, with ``express``'s
 one message per batch, made a burst drop samples under load). The control streams take the
 ``real_time`` queue, so the state, display and event traffic queued on the same link never delays
-them. Control and events stay reliable (BLOCK, rare and small): the solver and the Hubo bridge
-publish their events from a sender thread (:class:`bus.zenoh_transport.ZenohTransport.publish`),
-so even those never block a control loop. Measured (``scripts/measure_put_stall.py``, README
-"Faults"): see :data:`MEASURED`.
-"""
+them. Control and events stay reliable (BLOCK, rare and small) but every one-shot publish goes
+through a sender thread (:meth:`bus.zenoh_transport.ZenohTransport.publish`), so even those never
+block a control loop, and a BLOCK put gives up after one lease.
 
-MEASURED = {}
-"""Filled in from the measurement (see the README's "Faults" section)."""
+Measured (``PYTHONPATH=. .venv/bin/python scripts/measure_link_fault.py --outage 2`` and
+``--outage 0.5``: 1 kHz puts of an 84-byte payload, the link blackholed by a userspace relay, on the
+2-core development VM): the longest single put with DROP 2.8 ms and 6.7 ms (the machine's scheduling
+noise: once a queue is congested Zenoh drops at once, without the 1 ms ``wait_before_drop``), with
+BLOCK 45 ms and 16 ms; the first sample after the link's return arrived 3-6 ms later either way.
+Across network namespaces (tests/integration/test_routing_fault_netns.py, 8 outages of 0.75-1 s)
+every stream flowed again within 0.45 s of the link's return (README, decisions 19 and 21).
+"""
 
 
 def check_name(what: str, value: str) -> str:

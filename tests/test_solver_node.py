@@ -147,8 +147,18 @@ def test_a_peer_lost_mid_trial_interrupts_it_and_no_command_follows_until_a_rese
     _control(driver, keys, action="start", task="stirring", trial=3, condition="sdc", source="tool/test")
     if lost == "tool":  # the requester is gone: nobody may start it again under its name
         assert node.mode == "idle" and "tool/test not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
-    else:
-        assert "not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
+        node.tokens[index] = driver.declare_liveliness(keys.alive("tool", "test"))
+        _hand(driver, keys, 11)
+        assert len(commands) == 5, "a lost supervisor coming back must not make the solver command on its own"
+        return
+    assert "not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
+    held = node.tracker.q.copy()
+    node.tokens[index] = driver.declare_liveliness(keys.alive(lost, node.rig.hubo.name if lost == "hubo" else node.rig.mocap.name))
+    assert "solver.holding" in [e.kind for e in events][-2:]
+    for seq in range(11, 14):  # the bridge is back, its supervisor alive: the held joints are commanded again
+        _hand(driver, keys, seq)
+    assert len(commands) == 8 and all(np.array_equal(c.q, held) for c in commands[5:]), "nothing may move after an interruption"
+    assert node.mode == "idle"
 
 
 # -- trial/control: estop, gripper, set_controller; the edge.hit event -------------------------------

@@ -24,8 +24,10 @@
   the reason) unless the Hubo bridge, the mocap bridge and the sender of the request (its
   ``source``, ``<role>/<name>``, e.g. ``server/console``) are alive on the bus. When one of them is
   lost during a trial or a reset, the trial ends as ``trial.interrupted`` (with the lost peer) and the
-  node stops commanding until the next accepted ``reset`` or ``start``: the Hubo bridge's watchdog
-  holds the arm.
+  node stops commanding: the Hubo bridge's watchdog holds the arm. It commands again (the held joint
+  angles: nothing moves) when the lost bridge is back while the trial's supervisor is still alive
+  (``solver.holding``), or after the next accepted ``reset`` or ``start``; a lost supervisor leaves
+  it silent until then.
 Nothing received on the bus can raise out of the node: a bad payload is rejected with a reason.
 """
 
@@ -105,6 +107,7 @@ class SolverNode:
         ]
         self.commanding = True
         """False after an interruption: no command at all until an accepted reset or start."""
+        self._interrupted_under: tuple[str, str] | None = None
         self.supervisor: tuple[str, str] | None = None
         """``(role, name)`` of the process that started the running trial or reset (it must stay alive)."""
         self.token = transport.declare_liveliness(keys.alive("solver", name))
@@ -190,12 +193,26 @@ class SolverNode:
 
     def _peer_changed(self, role: str, name: str, alive: bool) -> None:
         if alive:
+            self._maybe_hold_again()
             return
         with self._lock:
             if self._closed or (role, name) not in self.required_peers():
                 return
             if self.mode in ("running", "resetting"):
                 self._interrupt(f"{role}/{name} lost", role=role, name=name)
+
+    def _maybe_hold_again(self) -> None:
+        """After an interruption by a lost bridge: command the held joints again once it is back (nothing moves)."""
+        with self._lock:
+            under = self._interrupted_under
+            if self._closed or self.commanding or under is None:
+                return
+            needed = [("hubo", self.rig.hubo.name), ("mocap", self.rig.mocap.name), under]
+            if all(peer in self.monitor.alive for peer in needed):
+                self.commanding = True
+                self._interrupted_under = None
+                self.reporter.event("solver.holding", "the rig is whole again: commanding the held joint angles (nothing moves "
+                                    "until the next reset or start)", supervisor="/".join(under))
 
     def _interrupt(self, reason: str, **detail) -> None:
         """End the trial or reset as interrupted and stop commanding (the bridge's watchdog holds the arm)."""
@@ -208,6 +225,8 @@ class SolverNode:
         self.run = None
         self.mode = "idle"
         self.commanding = False
+        lost = (detail.get("role"), detail.get("name"))
+        self._interrupted_under = self.supervisor if self.supervisor != lost else None
         self.supervisor = None
 
     # -- the watchdog thread: notices a silent mocap stream ----------------------------------------------
@@ -358,6 +377,7 @@ class SolverNode:
         self.mode = "running"
         self.supervisor = asker
         self.commanding = True
+        self._interrupted_under = None
         self.held_reason = None
         self.reporter.event("trial.started", f"{self.run.label} ({condition})", task=c.task, trial=c.trial,
                             condition=condition, controller=self.run.setting.controller, practice=c.practice,
@@ -383,6 +403,7 @@ class SolverNode:
         if self.mode == "estopped":
             self.mode = "idle"
         self.commanding = True
+        self._interrupted_under = None
         if task is None:
             return
         self.supervisor = asker

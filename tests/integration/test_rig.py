@@ -75,6 +75,21 @@ class Bus:
                 return None
             time.sleep(0.005)
 
+    def start_trial(self, task: str = "stirring", trial: int = 3, condition: str = "sdc") -> float:
+        """Reset the arm to ``task``'s start (asking again until it is done), start a trial; its start time (monotonic s)."""
+        deadline = time.monotonic() + 30
+        while not self.wait_event("robot.reset_done", 1.0) and time.monotonic() < deadline:
+            self.control(action="reset", task=task)
+        since = time.monotonic()
+        self.control(action="start", task=task, trial=trial, condition=condition)
+        assert self.wait_event("trial.started", 10, since) is not None, self.event_kinds(since)
+        return since
+
+    def following(self, since: float) -> tuple[list[JointState], list[JointCommand]]:
+        """Robot states that followed a command, and the commands, received after ``since`` (monotonic s)."""
+        with self._lock:
+            return [s for t, s in self.states if t > since and not s.held], [c for t, c in self.commands if t > since]
+
     def close(self) -> None:
         self.transport.close()
 

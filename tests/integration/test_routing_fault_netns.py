@@ -14,66 +14,28 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
+from netns_hosts import simulated_hosts, unavailable
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.netns]
 
 CHILD = Path(__file__).with_name("routing_fault_child.py")
 OUTAGES_S = (0.75, 0.8, 0.85, 0.9, 0.95, 1.0, 0.8, 0.9)
 RECOVERY_WAIT_S = 5.0
-SUBNET = "10.213.{}.{}"
-
-
-def _ip(*args: str, check: bool = True) -> subprocess.CompletedProcess:
-    return subprocess.run(["ip", *args], capture_output=True, text=True, check=check)
-
-
-def _netns_available() -> str | None:
-    if os.geteuid() != 0:
-        return "needs root (ip netns, veth, bridge)"
-    if shutil.which("ip") is None:
-        return "needs iproute2's ip"
-    probe = f"sdcrf{os.getpid()}p"
-    if _ip("netns", "add", probe, check=False).returncode != 0:
-        return "ip netns add failed (no CAP_SYS_ADMIN/CAP_NET_ADMIN?)"
-    _ip("netns", "del", probe, check=False)
-    return None
 
 
 @pytest.fixture
 def three_hosts():
-    why = _netns_available()
+    why = unavailable()
     if why:
         pytest.skip(f"network namespaces unavailable: {why}")
-    tag = f"{os.getpid() % 100000}"
-    bridge = f"sdcbr{tag}"
-    subnet = 10 + os.getpid() % 200
-    hosts = {}
-    try:
-        _ip("link", "add", bridge, "type", "bridge")
-        _ip("link", "set", bridge, "up")
-        for i, name in enumerate("abc", start=1):
-            ns, veth = f"sdcrf{tag}{name}", f"sdv{tag}{name}"
-            _ip("netns", "add", ns)
-            _ip("link", "add", veth, "type", "veth", "peer", "name", "eth0", "netns", ns)
-            _ip("link", "set", veth, "master", bridge, "up")
-            address = SUBNET.format(subnet, i)
-            _ip("-n", ns, "addr", "add", f"{address}/24", "dev", "eth0")
-            _ip("-n", ns, "link", "set", "eth0", "up")
-            _ip("-n", ns, "link", "set", "lo", "up")
-            hosts[name] = (ns, veth, address)
+    with simulated_hosts("abc") as (hosts, _):
         yield hosts
-    finally:
-        for ns, veth, _ in hosts.values():
-            _ip("link", "del", veth, check=False)
-            _ip("netns", "del", ns, check=False)
-        _ip("link", "del", bridge, check=False)
 
 
 @pytest.mark.timeout(300)
@@ -81,19 +43,18 @@ def test_no_payload_arrives_on_the_wrong_key_and_every_stream_recovers_after_lin
     duration = 8.0 + len(OUTAGES_S) * (max(OUTAGES_S) + RECOVERY_WAIT_S) + 3.0
     procs = {}
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(Path(__file__).parents[2]), os.environ.get("PYTHONPATH")]))}
-    for name, (ns, _, address) in three_hosts.items():
-        others = [f"tcp/{a}:7447" for n, (_, _, a) in three_hosts.items() if n != name]
-        procs[name] = subprocess.Popen(["ip", "netns", "exec", ns, sys.executable, str(CHILD), name, f"tcp/{address}:7447",
-                                        str(duration), str(tmp_path / f"{name}.json"), *others],
+    for name, host in three_hosts.items():
+        others = [f"tcp/{h.address}:7447" for n, h in three_hosts.items() if n != name]
+        procs[name] = subprocess.Popen(host.run(sys.executable, str(CHILD), name, f"tcp/{host.address}:7447",
+                                                str(duration), str(tmp_path / f"{name}.json"), *others),
                                        stdout=subprocess.DEVNULL, stderr=open(tmp_path / f"{name}.log", "w"), env=env)
     try:
         time.sleep(8.0)  # the three meet and stream
-        veth = three_hosts["a"][1]
         returns = []
         for outage in OUTAGES_S:
-            _ip("link", "set", veth, "down")
+            three_hosts["a"].link_down()
             time.sleep(outage)
-            _ip("link", "set", veth, "up")
+            three_hosts["a"].link_up()
             returns.append(time.monotonic())
             time.sleep(RECOVERY_WAIT_S)
         for p in procs.values():

@@ -63,16 +63,9 @@ def test_a_trial_runs_in_every_documented_topology(topology, tmp_path):
             with LivelinessMonitor(bus.transport, bus.keys) as monitor:
                 for role, name in (("solver", "main"), ("hubo", "arm"), ("mocap", "hand")):
                     assert monitor.wait_for(role, name, 30), f"{role}/{name} not alive in topology {topology}"
-            deadline = time.monotonic() + 30
-            while not bus.wait_event("robot.reset_done", 1.0) and time.monotonic() < deadline:
-                bus.control(action="reset", task="stirring")
-            since = time.monotonic()
-            bus.control(action="start", task="stirring", trial=3, condition="sdc")
-            assert bus.wait_event("trial.started", 10, since) is not None, bus.event_kinds(since)
+            since = bus.start_trial("stirring")
             time.sleep(2.0)
-            with bus._lock:
-                followed = [s for t, s in bus.states if t > since + 0.5 and not s.held]
-                commands = [c for t, c in bus.commands if t > since]
+            followed, commands = bus.following(since + 0.5)
             assert len(commands) > 100, f"{len(commands)} commands in 2 s ({topology})"
             assert len(followed) > 100 and followed[-1].command_seq > followed[0].command_seq, f"the arm did not follow ({topology})"
             bus.control(action="stop")
