@@ -36,7 +36,7 @@ class DemoDriver:
         self.events: queue.Queue[Event] = queue.Queue()
         self._sub = transport.subscribe(keys.events, self._on_event)
         # The solver moves the arm only for a requester that is alive on the bus (issue 11).
-        self._token = transport.declare_liveliness(keys.alive("tool", "demo-driver"))
+        self._token = transport.declare_liveliness(keys.alive("server", "demo-driver"))
 
     def _on_event(self, key: str, payload: bytes) -> None:
         try:
@@ -45,7 +45,7 @@ class DemoDriver:
             pass
 
     def _send(self, **fields) -> None:
-        self.transport.publish(self.keys.trial_control, TrialControl(source="tool/demo-driver", **fields).to_bytes())
+        self.transport.publish(self.keys.trial_control, TrialControl(source="server/demo-driver", **fields).to_bytes())
 
     def _wait(self, kinds: set[str], timeout_s: float, stop) -> Event | None:
         deadline = time.monotonic() + timeout_s

@@ -39,13 +39,14 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def access_control(rig) -> dict:
-    """Whether the rig file turns on Zenoh access control (the ``security`` section, when this version has one)."""
-    security = getattr(rig, "security", None)
-    if security is None:
-        return {"enabled": False, "detail": "the rig file has no security section: any process that reaches the bus may publish"}
-    data = security.model_dump(mode="json") if hasattr(security, "model_dump") else dict(security)
-    enabled = bool(data.get("enabled", True)) if isinstance(data, dict) else True
-    return {"enabled": enabled, "detail": {k: v for k, v in data.items() if "password" not in k.lower()} if isinstance(data, dict) else str(data)}
+    """Whether this rig file turns on Zenoh's authentication and access-control list (``security:``)."""
+    security = rig.security
+    enabled = security.auth != "none" and security.access_control
+    if security.auth == "none":
+        detail = "auth none: any process that reaches the bus may publish (fine on loopback, not on a lab network)"
+    else:
+        detail = f"auth {security.auth}, access control {'on' if security.access_control else 'off'}, credentials {security.credentials_dir}"
+    return {"enabled": enabled, "auth": security.auth, "detail": detail}
 
 
 def collect(transport, keys, rig, wait_s: float) -> dict:
