@@ -71,8 +71,10 @@ class ZenohSettings(_Section):
     """Zenoh multicast scouting (off: it finds peers over every interface, not only loopback)."""
     gossip: bool = True
     """Gossip scouting: peers learn each other's endpoints through the ones they are connected to."""
-    connect_retry_max_s: float = pydantic.Field(default=1.0, gt=0.0, le=60.0)
-    """Longest wait between two attempts to (re)connect a connect endpoint (s)."""
+    connect_retry_max_s: float = pydantic.Field(default=0.5, gt=0.0, le=60.0)
+    """Longest wait between two attempts to (re)connect a connect endpoint (s). It bounds how long after a
+    link returns the processes find each other again: 1 s measured 1.03-1.04 s recovery after a 2 s
+    outage across namespaces; 0.5 s keeps it under the issue's 1 s (issue 11)."""
     config_file: Path | None = None
     """A Zenoh JSON5 config file used instead of everything above (relative to the rig file); ``listen``,
     ``connect`` or ``router`` given as well (here or on the command line) replace its endpoints."""

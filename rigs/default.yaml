@@ -11,7 +11,7 @@ zenoh:
   router: null                    # a router endpoint to connect to instead of the rendezvous port
   multicast_scouting: false       # off: scouting would link over other interfaces
   gossip: true                    # peers learn each other's endpoints (full mesh on one machine)
-  connect_retry_max_s: 1.0        # longest wait between reconnect attempts (s)
+  connect_retry_max_s: 0.5        # longest wait between reconnect attempts (s): a link back is used within it
   config_file: null               # a full Zenoh JSON5 config used as is instead of the above
 
 mocap:
