@@ -110,7 +110,9 @@ class Console:
         with tabs.add_tab("Health", icon="heart-rate-monitor"):
             self.health = HealthPanel(gui, ctx, scene_rate=self.scene_stats.rate_hz)
         with tabs.add_tab("Questionnaire", icon="list-check"):
-            self.questionnaire = QuestionnairePanel(gui, ctx)
+            view = self.participant_view
+            self.questionnaire = QuestionnairePanel(gui, ctx, None if view is None else view.server.gui,
+                                                    (lambda shown: None) if view is None else view.questionnaire_shown)
         with tabs.add_tab("Export", icon="download"):
             self.export = ExportPanel(gui, ctx)
             gui.add_markdown(f"Session directory: `{self.session.directory}`  \nSpeech: {self.speaker.describe()}"

@@ -1,7 +1,9 @@
 """The participant's page: just the countdown and the clock, large (a second viser server, port + 1).
 
 No controls and no study information: what the participant sees is what the paper's participant
-heard (the countdown) plus the running clock. One click on the page lets the browser speak.
+heard (the countdown) plus the running clock. One click on the page lets the browser speak. After the
+three tasks the experimenter puts the questionnaire here (its own elements, built by
+:class:`console.panels.questionnaire.ParticipantQuestionnaire`).
 """
 
 from __future__ import annotations
@@ -43,6 +45,10 @@ class ParticipantView:
         if display.phase == "idle":  # the participant needs no "no trial running" or robot set-up detail
             return Display("idle", "Please wait", "", display.trial_id).html(size="12vh", element_id=ELEMENT_ID, fullscreen=True)
         return display.html(size="30vh", element_id=ELEMENT_ID, fullscreen=True)
+
+    def questionnaire_shown(self, shown: bool) -> None:
+        """The questionnaire (console/panels/questionnaire.py) is on this page: the clock steps aside."""
+        self._html.visible = not shown
 
     def close(self) -> None:
         self.server.stop()

@@ -10,8 +10,9 @@ import pytest
 
 from console import Console, ConsoleConfig
 from console.context import guarded
-from console.questionnaire_options import UNANSWERED, answer_options
+from console.panels.questionnaire import DECLINE_LABEL
 from server import FakeClock, Session
+from server.questionnaire import DECLINED
 
 from console_helpers import free_port
 
@@ -111,31 +112,57 @@ def test_countdown_spoken_trial_listed_and_estop_latch(console):
     assert "no trial is in progress" in tc.status.content
 
 
-def test_questionnaire_after_all_tasks_then_export(console):
-    c, session, clock = console
+def test_questionnaire_after_all_tasks_then_export(tmp_path):
+    # Issue 13 (3): on the participant's screen; refused when incomplete (naming the item); final after confirm.
+    clock = FakeClock()
+    session = Session.create(tmp_path / "session", "paper_hri2018", seed=5, practice="none", clock=clock)
+    port = free_port(pair=True)
+    c = Console(session, None, ConsoleConfig(port=port, participant_port=port + 1, speech="off"))
+    try:
+        _questionnaire_flow(c, session, clock)
+    finally:
+        c.close()
+        session.close()
+
+
+def _questionnaire_flow(c, session, clock):
     session.register_participant("P01")
     c.ctx.selected = "P01"
     q = c.questionnaire
     q.refresh()
-    assert 'data-state="later"' in q.intro.content and not q.submit.visible
+    assert 'data-state="later"' in q.intro.content and not q.show_button.visible
+    click(q.status, "sdc-questionnaire-error", q.open_for_selected)
+    assert "comes after the tasks" in q.status.content and not q.participant.showing
     while session.next_slot("P01") is not None:
         slot = session.next_slot("P01")
         session.start("P01", slot.task, slot.number)
         clock.advance(slot.countdown_s + 1.0)
         session.fail()
     q.refresh()
-    assert 'data-state="open"' in q.intro.content and q.submit.visible and len(q.items) == 10
-    options = answer_options(7)
-    for item, rating in zip(q.items, [5, 6, 4, 4, 5, 6, 6, 5, 2, None]):
-        item.value = UNANSWERED if rating is None else options[rating]
-    click(q.status, "sdc-questionnaire-error", q._submit)
-    assert "item 10" in q.status.content and session.questionnaire("P01") is None  # incomplete: refused, named
-    q.items[9].value = options[3]
-    click(q.status, "sdc-questionnaire-error", q._submit)
-    assert session.questionnaire("P01") == [5, 6, 4, 4, 5, 6, 6, 5, 2, 3]
+    assert 'data-state="open"' in q.intro.content and q.show_button.visible
+    click(q.status, "sdc-questionnaire-error", q.open_for_selected)
+    page = q.participant
+    assert page.showing and all(row.visible for row in page.rows) and len(page.rows) == 10
+    assert page.rows[0].options == ("1", "2", "3", "4", "5", "6", "7", DECLINE_LABEL)  # a row of buttons, not a dropdown
+    assert not c.participant_view._html.visible  # the clock steps aside
+    for i, rating in enumerate([5, 6, 4, 4, 5, 6, 6, 5, 2], start=1):
+        page._answer(i, str(rating))
+    q.refresh()
+    assert 'data-answered="9" data-total="10"' in q.intro.content and "9 of 10" in q.intro.content
+    assert "5, 6, 4" not in q.intro.content and "Your answer" not in q.intro.content  # progress, not answers
+    page._review()
+    assert "statement 10" in page.error.content and not page.confirm_button.visible
+    assert session.questionnaire("P01") is None
+    page._answer(10, DECLINE_LABEL)
+    page._review()
+    assert page.confirm_button.visible and "prefer not to answer" in page.review.content
+    assert session.questionnaire("P01") is None  # nothing is final before the confirm step
+    page._confirm()
+    assert session.questionnaire("P01") == [5, 6, 4, 4, 5, 6, 6, 5, 2, DECLINED]
+    assert page.done.visible and not page.showing
     q.refresh()
     assert 'data-state="submitted"' in q.intro.content
-    click(q.status, "sdc-questionnaire-error", session.submit_questionnaire, "P01", [4] * 10)
+    click(q.status, "sdc-questionnaire-error", q.open_for_selected)
     assert "already submitted" in q.status.content
 
     name, data = c.export.build()

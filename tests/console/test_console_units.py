@@ -9,7 +9,6 @@ from bus import Event, JointState, MemoryHub, MemoryTransport, RigKeys, SolverSt
 from console import ConsoleConfig, ConsoleError, Speaker, clock_text, countdown_number, exposure_warning
 from console.browser_script import speech_script
 from console.geometry import polyline_segments, pose_of_point6, ring_mesh
-from console.questionnaire_options import answer_options, parse_answer
 from console.rig_link import RigLink
 from console.stream_stats import StreamStats
 
@@ -87,12 +86,6 @@ def test_speaker_modes():
     browser.say('3 "quoted" </script>')
     assert len(sent) == 1 and "speechSynthesis" in sent[0] and '\\"quoted\\"' in sent[0]
     assert speech_script("x" * 500).count("x") == 200
-
-
-def test_questionnaire_options_round_trip():
-    options = answer_options(7)
-    assert len(options) == 8 and options[1] == "1 strongly disagree" and options[-1] == "7 strongly agree"
-    assert [parse_answer(o) for o in options] == [None, 1, 2, 3, 4, 5, 6, 7]
 
 
 def test_rig_link_decodes_counts_and_never_raises():
