@@ -48,7 +48,8 @@ def simulate_trial(
     setting = study.trial_setting(condition, trial)
     specs = study.segments(task)
     start = study.start_pose(task)
-    machine = TaskMachine(specs, study.controller_factory(setting), start)
+    factory = study.controller_factory(setting)
+    machine = TaskMachine(specs, factory, start)
     profile = ParticipantProfile.sample(seed, skill)
     participant = SimulatedParticipant(specs, start, profile, seed=seed, metric=study.metric)
     dt = 1.0 / study.model.control_rate_hz
@@ -63,6 +64,8 @@ def simulate_trial(
     if arm:
         tracker = ToolTracker()
         tracker.settle(start)  # the task's pre-set initial configuration
+        length_per_radian = study.metric.length_per_radian
+        factory.speed_limit.arm_speed = lambda d: tracker.tool_speed_limit(d, length_per_radian)
         lower, upper = tracker.model.lower, tracker.model.upper
     laps = 0.0
     t = 0.0
@@ -79,6 +82,7 @@ def simulate_trial(
         else:
             tool = step.command
         metrics.add(curve, step.command, tool)
+        metrics.add_speeds(out.hand_pose6, step.command)
         laps = max(laps, step.laps)
         if record is not None:
             record.t.append(t)

@@ -31,9 +31,25 @@ class TrialSummary:
     max_joint_speed_rad_s: float = 0.0
     min_joint_limit_margin_rad: float = float("nan")
     ik_unreachable_ticks: int = 0
+    hand_speed_max_m_s: float = 0.0
+    command_speed_max_m_s: float = 0.0
+    command_hand_speed_ratio_max: float = 0.0
+    command_hand_speed_ratio_p99: float = 0.0
+    tracking_error_p99_m: float = 0.0
+    tracking_error_over_20mm_longest_s: float = 0.0
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+
+RATIO_WINDOW_S = 0.1
+"""The hand's speed for the command/hand ratio: its fastest over this window (s), as the command's bound takes it."""
+
+RATIO_MIN_HAND_M_S = 0.05
+"""Ticks with a slower hand (m/s) have no command/hand ratio."""
+
+LAG_M = 0.02
+"""Tracking error (m) counted as the tool lagging behind the command."""
 
 
 class TrialMetrics:
@@ -44,7 +60,11 @@ class TrialMetrics:
     passed an open segment's goal along the curve's final direction. jerk: third difference of the
     commanded position (m/s^3), RMS. Edge hits: the tool leaving the edge band (stirring). With the
     arm in the loop: tool-vs-command tracking error (m, rad), largest joint speed (rad/s), smallest
-    margin to a joint position limit (rad), ticks whose goal the IK could not reach.
+    margin to a joint position limit (rad), ticks whose goal the IK could not reach. Speeds (m/s,
+    scaled 6D) of the hand and the command per tick; the command/hand ratio per tick divides the
+    command's speed by the hand's fastest over the last RATIO_WINDOW_S, on ticks where that is at
+    least RATIO_MIN_HAND_M_S (a still hand has no speed to compare with); the longest stretch (s)
+    the tool stayed more than 20 mm from the command.
     """
 
     def __init__(self, metric: Metric6D, dt_s: float, edge_band: EdgeBand | None) -> None:
@@ -58,6 +78,10 @@ class TrialMetrics:
         self._track_pos: list[float] = []
         self._track_rot: list[float] = []
         self._joint_speed = 0.0
+        self._hand_prev: np.ndarray | None = None
+        self._cmd_prev: np.ndarray | None = None
+        self._hand_speeds: list[float] = []
+        self._cmd_speeds: list[float] = []
         self._margin = float("inf")
         self._unreachable = 0
 
@@ -76,6 +100,32 @@ class TrialMetrics:
         if self.edge_band is not None:
             self.edge_band.update(tool6[:3])
 
+    def add_speeds(self, hand6: np.ndarray, command6: np.ndarray) -> None:
+        """Record the tick's hand point and command (unscaled 6D) for their speeds."""
+        h = self.metric.scale(hand6)
+        c = self.metric.scale(command6)
+        if self._hand_prev is not None:
+            self._hand_speeds.append(float(np.linalg.norm(h - self._hand_prev)) / self.dt)
+            self._cmd_speeds.append(float(np.linalg.norm(c - self._cmd_prev)) / self.dt)
+        self._hand_prev, self._cmd_prev = h, c
+
+    def _ratios(self) -> np.ndarray:
+        hand = np.array(self._hand_speeds)
+        cmd = np.array(self._cmd_speeds)
+        if hand.size == 0:
+            return np.zeros(0)
+        w = max(1, int(round(RATIO_WINDOW_S / self.dt)))
+        peak = np.array([hand[max(0, i - w + 1):i + 1].max() for i in range(hand.size)])
+        moving = peak >= RATIO_MIN_HAND_M_S
+        return cmd[moving] / peak[moving]
+
+    def _longest_lag_s(self) -> float:
+        longest = run = 0
+        for e in self._track_pos:
+            run = run + 1 if e > LAG_M else 0
+            longest = max(longest, run)
+        return longest * self.dt
+
     def add_robot(self, command6: np.ndarray, tool6: np.ndarray, q: np.ndarray, q_prev: np.ndarray,
                   lower: np.ndarray, upper: np.ndarray, reachable: bool) -> None:
         """Record the arm's tick: tracking error of the tool against the command, joint speed and limit margin."""
@@ -93,6 +143,7 @@ class TrialMetrics:
             rms_jerk = float(np.sqrt(np.mean(np.sum(jerk**2, axis=1))))
         else:
             rms_jerk = 0.0
+        ratios = self._ratios()
         return TrialSummary(
             completion_time_s=float(elapsed_s if machine.done else t_max_s),
             completed=machine.done,
@@ -111,4 +162,10 @@ class TrialMetrics:
             max_joint_speed_rad_s=self._joint_speed,
             min_joint_limit_margin_rad=self._margin if self._track_pos else float("nan"),
             ik_unreachable_ticks=self._unreachable,
+            hand_speed_max_m_s=max(self._hand_speeds, default=0.0),
+            command_speed_max_m_s=max(self._cmd_speeds, default=0.0),
+            command_hand_speed_ratio_max=float(ratios.max()) if ratios.size else 0.0,
+            command_hand_speed_ratio_p99=float(np.percentile(ratios, 99)) if ratios.size else 0.0,
+            tracking_error_p99_m=float(np.percentile(self._track_pos, 99)) if self._track_pos else 0.0,
+            tracking_error_over_20mm_longest_s=self._longest_lag_s(),
         )

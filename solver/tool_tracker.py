@@ -18,6 +18,10 @@ from solver.rotations import pose6_from_pose, pose_from_pose6
 from solver.validation import finite_array
 
 
+SPEED_DAMPING = 0.01
+"""Damping (m) of the Jacobian inverse in :meth:`ToolTracker.tool_speed_limit`: near a singularity the speed stays finite."""
+
+
 @dataclass(frozen=True)
 class TrackStep:
     """One tick: joint command ``q`` (rad), the tool's 6D pose there, and the IK's report."""
@@ -66,6 +70,21 @@ class ToolTracker:
             f"start pose {target.round(3).tolist()} not reached (error {result.position_error_m:.4f} m, "
             f"{result.rotation_error_rad:.4f} rad); choose a pose inside the arm's workspace"
         )
+
+    def tool_speed_limit(self, direction6, length_per_radian_m: float) -> float:
+        """The fastest the tool can move (m/s, scaled 6D) along ``direction6`` at the current joints.
+
+        ``direction6``: a unit direction of the 6D point in the scaled space (rotation counted at
+        ``length_per_radian_m``). The joint velocities of a damped least-squares solution
+        ``J^T (J J^T + lambda^2 I)^-1 t`` for that tool twist, scaled until the first joint reaches its
+        velocity limit (the world-frame angular velocity is taken as the rotation vector's rate).
+        """
+        d = np.asarray(direction6, dtype=np.float64)
+        twist = np.concatenate([d[:3], d[3:] / length_per_radian_m])
+        J = self.model.jacobian(self.q)
+        qdot = J.T @ np.linalg.solve(J @ J.T + SPEED_DAMPING**2 * np.eye(6), twist)
+        need = float(np.max(np.abs(qdot) / self.model.velocity_limit))
+        return np.inf if need <= 0.0 else 1.0 / need
 
     def track(self, command6, dt: float) -> TrackStep:
         """One control tick toward the 6D point ``command6`` over ``dt`` seconds."""

@@ -16,6 +16,7 @@ countdown_s: 5
 practice_max_s: 240
 sdc: {n_particles: 30, a: 0.01, v_max_m: 0.01, weight_ratios: [1, 1, 1]}
 svf: {k_b: 0.2, error_saturation_m: 0.01}
+command_speed: {hand_speed_ratio: 1.5, floor_m_s: 0.05, hand_speed_window_s: 0.1, arm_speed_share: 1.0}  # the command never lunges: <= 1.5 x the hand's speed (or 5 cm/s), and no faster than the arm follows
 measures: {e_max: 20}
 
 # Other arms: the study frame moved into each arm's base frame (x forward, y left, z up; m), so the

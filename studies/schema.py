@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from solver.controllers.speed_limit import CommandSpeedConfig
 
 Vec3 = tuple[float, float, float]
 Pose6 = tuple[float, float, float, float, float, float]
@@ -209,6 +210,9 @@ class StudyModel(_Strict):
         "'per_task': before every task on its segments, restarted until it ends; 'none'")
     sdc: SdcSettings = SdcSettings()
     svf: SvfSettings = SvfSettings()
+    command_speed: CommandSpeedConfig = Field(
+        default=CommandSpeedConfig(), description="bound on the command's speed: relative to the hand's, and what the arm can follow"
+    )
     measures: MeasuresModel = MeasuresModel()
     tasks: dict[str, TaskModel] = Field(min_length=1)
     conditions: dict[str, ConditionModel] = Field(min_length=1)

@@ -9,6 +9,7 @@ import yaml
 from pydantic import ValidationError
 
 from solver import Circle, Metric6D, Polyline, SegmentSpec, make_controller
+from solver.controllers.speed_limit import CommandSpeedLimit, SpeedLimitedController
 from studies.schema import StudyModel, TaskModel, TrialSetting
 
 STUDIES_DIR = Path(__file__).resolve().parent
@@ -115,7 +116,11 @@ class Study:
         return specs
 
     def controller_factory(self, setting: TrialSetting):
-        """A function curve -> a fresh controller for ``setting``, with the study's SDC/SVF constants."""
+        """A function curve -> a fresh controller for ``setting``, with the study's SDC/SVF constants.
+
+        Each controller's command is speed-bounded (``command_speed``; ``factory.speed_limit``, shared by
+        the trial's segments, takes the arm's own speed limit once the caller sets its ``arm_speed``).
+        """
         params = setting.params()
         if setting.controller == "sdc":
             s = self.model.sdc
@@ -123,7 +128,10 @@ class Study:
         elif setting.controller == "svf":
             params.update(k_b=self.model.svf.k_b, error_saturation=self.model.svf.error_saturation_m)
 
-        def factory(curve):
-            return make_controller(setting.controller, curve, params)
+        limit = CommandSpeedLimit(self.model.command_speed, self.metric, 1.0 / self.model.control_rate_hz)
 
+        def factory(curve):
+            return SpeedLimitedController(make_controller(setting.controller, curve, params), limit, curve.start)
+
+        factory.speed_limit = limit  # one per trial: the owner of the arm sets limit.arm_speed
         return factory

@@ -46,8 +46,11 @@ def _run(args) -> int:
     print(f"  mean deviation      {d['mean_deviation_m'] * 100:8.2f} cm, {d['mean_rotation_deviation_rad']:.3f} rad")
     print(f"  RMS jerk            {d['rms_jerk']:8.1f} m/s^3")
     print(f"  path length         {d['path_length_m']:8.3f} m")
+    print(f"  command speed       {d['command_speed_max_m_s']:8.3f} m/s max (hand {d['hand_speed_max_m_s']:.3f}); "
+          f"command/hand {d['command_hand_speed_ratio_max']:.2f} max, {d['command_hand_speed_ratio_p99']:.2f} p99")
     if not args.no_arm:
         print(f"  tracking error      {d['tracking_error_max_m'] * 1000:8.2f} mm max, {d['tracking_error_mean_m'] * 1000:.2f} mm mean, {d['tracking_error_max_rad']:.4f} rad max")
         print(f"  joint speed         {d['max_joint_speed_rad_s']:8.3f} rad/s max; joint-limit margin {d['min_joint_limit_margin_rad']:.3f} rad min")
         print(f"  IK unreachable      {d['ik_unreachable_ticks']} ticks")
+        print(f"  tool lag            {d['tracking_error_p99_m'] * 1000:8.2f} mm p99; longest over 20 mm {d['tracking_error_over_20mm_longest_s']:.2f} s")
     return 0

@@ -63,8 +63,10 @@ class TrialRun:
         if practice == "free_space":
             self.machine = FreeSpaceMachine(self.start_pose)
         else:
-            self.machine = TaskMachine(study.segments(task), study.controller_factory(self.setting), self.start_pose,
-                                       repeat=practice == "task")
+            factory = study.controller_factory(self.setting)
+            length_per_radian = study.metric.length_per_radian
+            factory.speed_limit.arm_speed = lambda d: tracker.tool_speed_limit(d, length_per_radian)  # the arm's own bound
+            self.machine = TaskMachine(study.segments(task), factory, self.start_pose, repeat=practice == "task")
         band = study.task(task).edge_band if practice != "free_space" else None
         self.edge_band = (
             EdgeBand(band.center_m, band.normal, band.inner_radius_m, band.outer_radius_m, band.release_m) if band else None
