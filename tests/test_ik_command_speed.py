@@ -55,6 +55,20 @@ def test_disabled_passes_the_command_unchanged():
     np.testing.assert_array_equal(lim.apply(goal, np.zeros(6)), goal)
 
 
+def test_the_wrapper_reads_and_sets_the_controllers_own_attributes():
+    from solver.controllers.speed_limit import SpeedLimitedController
+    from solver import SharedDynamicCurve
+
+    study = load_study()
+    curve = study.segments("toy_on_peg")[0].curve
+    inner = SharedDynamicCurve(curve, w1=0.1)
+    wrapped = SpeedLimitedController(inner, _limit(), curve.start)
+    assert wrapped.w1 == pytest.approx(0.1) and wrapped.name == "sdc"
+    wrapped.w1 = 0.7  # the solver node's set_controller does this to the running controller
+    assert inner.w1 == pytest.approx(0.7)
+    assert not hasattr(wrapped, "k_u")
+
+
 def test_config_is_validated():
     with pytest.raises(ValidationError):
         CommandSpeedConfig(hand_speed_ratio=0.0)

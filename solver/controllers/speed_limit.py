@@ -118,7 +118,15 @@ class SpeedLimitedController(Controller):
     def display(self) -> dict:
         return self.inner.display()
 
+    _OWN = ("inner", "limit", "name")
+
     def __getattr__(self, name):  # the wrapped controller's own attributes (w1, particles, ...)
-        if name == "inner":
+        if name in SpeedLimitedController._OWN:
             raise AttributeError(name)
         return getattr(self.inner, name)
+
+    def __setattr__(self, name, value):  # and set on it: ``controller.w1 = 0.7`` changes the running SDC
+        if name in SpeedLimitedController._OWN:
+            object.__setattr__(self, name, value)
+        else:
+            setattr(self.inner, name, value)
