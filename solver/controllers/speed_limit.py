@@ -5,12 +5,15 @@ stirring commanded the tool at up to 0.87 m/s while the hand moved at most 0.33 
 (1.5 rad/s a joint) trailed by 46-60 mm. Assistance should guide, never lunge. So each tick the
 command may move (in the study's scaled 6D, m; rotation at ``length_per_radian``) at most
 
-    dt * min( max(hand_speed_ratio * v_hand, floor_m_s),  arm_speed_share * v_arm(direction) )
+    dt * max( min( max(hand_speed_ratio * v_hand, floor_m_s),  arm_speed_share * v_arm(direction) ),  v_hand )
 
 with ``v_hand`` the hand's fastest speed over the last ``hand_speed_window_s`` (m/s) and ``v_arm``
 the speed (m/s) at which the arm can move the tool along the step's direction at its current joints
 with every joint within its velocity limit (``ToolTracker.tool_speed_limit``, through the
-Jacobian; wired by whoever owns the arm). The limited command moves toward the controller's
+Jacobian; wired by whoever owns the arm). The arm's speed cuts only what assistance adds beyond the
+hand's own speed: a command that is the hand (direct mimicry) is never held back, since holding it
+back near a stretched elbow (where the arm is slow along its length) made the command crawl after the
+arm instead of the arm going after the hand at its joint limits. The limited command moves toward the controller's
 output along a straight line, so it is a convex combination of points on the goal side of an open
 curve's goal plane and never passes it when the controller does not (decision 11 holds).
 
@@ -91,8 +94,10 @@ class CommandSpeedLimit:
         dist = float(np.linalg.norm(step))
         hand = max(self._speeds, default=0.0)
         bound = max(cfg.hand_speed_ratio * hand, cfg.floor_m_s)
-        if self.arm_speed is not None and dist > 1e-12:
-            bound = min(bound, cfg.arm_speed_share * float(self.arm_speed(step / dist)))
+        if self.arm_speed is not None and dist > 1e-12 and bound > hand:
+            # the arm's speed cuts what assistance adds, never the hand's own speed: a command that is the
+            # hand (direct mimicry) is left alone, and the IK follows it as fast as the joints allow
+            bound = max(min(bound, cfg.arm_speed_share * float(self.arm_speed(step / dist))), hand)
         self.last_bound_m_s = bound
         reach = bound * self.dt
         self.limited = dist > reach
