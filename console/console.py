@@ -23,16 +23,18 @@ import viser
 from bus.wire.joint_state import HoldReason
 from server import Session, TrialState
 
+from console.camera import PRESETS, view_preset
 from console.config import ConsoleConfig
 from console.context import ConsoleContext, error_html, guarded
 from console.display_text import Display, clock_text, countdown_number
 from console.errors import ConsoleError
+from console.panels.replay import ReplayPanel
 from console.panels import (ExportPanel, HealthPanel, ParticipantPanel, QuestionnairePanel, TrialControlPanel,
                             TrialListPanel)
 from console.participant_view import ParticipantView
 from console.rig_link import RigLink
 from console.robot_view import RobotView, workspace_view
-from console.solver_view import SolverView
+from console.solver_view import SolverView, legend_html
 from console.speech import Speaker
 from console.stream_stats import StreamStats
 from console.task_scene import TaskScene
@@ -42,7 +44,9 @@ log = logging.getLogger("console")
 DISPLAY_ID = "sdc-console-display"
 ESTOP_ID = "sdc-estop-status"
 SOLVER_STALE_S = 0.5
-"""Solver state older than this (s) is hidden from the scene (no trial runs)."""
+"""Solver state older than this (s) is not drawn as live."""
+SOLVER_QUIET_S = 2.0
+"""During a running trial the solver's curves dim only after this long (s) without a state."""
 SLOW_PANEL_PERIOD_S = 0.5
 """Refresh period (s) of the participant, trial list, health and questionnaire panels."""
 
@@ -80,15 +84,39 @@ class Console:
     def _build_scene(self) -> None:
         scene = self.server.scene
         scene.configure_default_lights(True, cast_shadow=self.config.shadows)
-        camera, look_at, floor_z = workspace_view(self.session.study)  # the study's workspace on its arm
-        self.server.initial_camera.position = camera
-        self.server.initial_camera.look_at = look_at
-        self.server.initial_camera.up = (0.0, 0.0, 1.0)
-        scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, section_size=0.5, position=(look_at[0] - 0.05, look_at[1] + 0.02, floor_z))
+        _, look_at, floor_z = workspace_view(self.session.study)  # the floor under the study's workspace on its arm
+        scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, section_size=0.5,
+                       position=(look_at[0] - 0.05, look_at[1] + 0.02, floor_z))
         self.robot_view = RobotView(scene)
         self.task_scene = TaskScene(scene, self.session.study)
         self.solver_view = SolverView(scene)
-        self.task_scene.show(self._scene_task())
+        self._trial_shown: int | None = None
+        self._replay_shown: int | None = None
+        self._replay_i, self._replay_t = -1, 0.0
+        self._event_seq = 0
+        self._show_task(self._scene_task())
+        self.set_view("task")
+
+    def _show_task(self, task: str | None) -> None:
+        """Draw ``task``'s objects and tell the solver view its goals (a no-op for the task shown)."""
+        if task == self.task_scene.task:
+            return
+        self.task_scene.show(task)
+        self.solver_view.clear()
+        segments = self.session.study.segments(task) if task in self.session.study.task_names else []
+        self.solver_view.set_task([None if s.laps else s.goal_tolerance_m for s in segments])
+        self.set_view("task", move_clients=False)
+
+    def set_view(self, preset: str, move_clients: bool = True) -> None:
+        """Camera preset ``preset`` (:data:`console.camera.PRESETS`) for new pages and, if asked, open ones."""
+        task = self.task_scene.task
+        pose = view_preset(preset, self.session.study.task(task) if task in self.session.study.task_names else None)
+        camera = self.server.initial_camera
+        camera.position, camera.look_at, camera.up = pose.position, pose.look_at, pose.up
+        if move_clients:
+            for client in self.server.get_clients().values():
+                with client.atomic():
+                    client.camera.position, client.camera.look_at, client.camera.up = pose.position, pose.look_at, pose.up
 
     def _build_gui(self) -> None:
         gui = self.server.gui
@@ -99,6 +127,10 @@ class Console:
                                     hint="emergency stop: the arm holds until you release it; the trial ends")
         self.release = gui.add_button("Release E-STOP", visible=False, hint="after checking the rig: lets the arm move again")
         self.estop_status = gui.add_html(error_html(None, ESTOP_ID))
+        self.view = gui.add_button_group("View", [p.capitalize() for p in PRESETS],
+                                         hint="camera: the task's workspace, the whole robot, the participant's viewpoint")
+        self.view.on_click(lambda event: self.set_view(event.target.value.lower()))
+        gui.add_html(legend_html())
         self.estop.on_click(lambda event: guarded(self.estop_status, ESTOP_ID, self._estop))
         self.release.on_click(lambda event: guarded(self.estop_status, ESTOP_ID, self._release))
         tabs = gui.add_tab_group()
@@ -107,6 +139,8 @@ class Console:
         with tabs.add_tab("Trial", icon="player-play"):
             self.trial_control = TrialControlPanel(gui, ctx)
             self.trial_list = TrialListPanel(gui, ctx)
+        with tabs.add_tab("Replay", icon="history"):
+            self.replay = ReplayPanel(gui, ctx)
         with tabs.add_tab("Health", icon="heart-rate-monitor"):
             self.health = HealthPanel(gui, ctx, scene_rate=self.scene_stats.rate_hz)
         with tabs.add_tab("Questionnaire", icon="list-check"):
@@ -158,17 +192,71 @@ class Console:
         """One scene frame: the arm, the solver state, the task shown."""
         link = self.link
         with self.server.atomic():
+            active = self.session.active_trial
+            if self.replay.active and active is not None and active.state in (TrialState.COUNTDOWN, TrialState.RUNNING):
+                self.replay.stop()  # a live trial takes the scene back
+            if self.replay.active:
+                self._step_replay()
+                return
+            if self._replay_shown is not None:  # back from a replay: the live scene starts afresh
+                self._replay_shown = None
+                self.task_scene.reset_objects()
+                self.solver_view.clear()
+            self._show_task(self._scene_task())
+            if active is not None and active.id != self._trial_shown:  # a new trial: objects back, old curves gone
+                self._trial_shown = active.id
+                self.task_scene.reset_objects()
+                self.solver_view.clear()
             if link is not None and link.robot is not None:
                 robot = link.robot
                 if self.robot_view.update(robot.q, robot.gripper):
                     self.scene_stats.record()
+                self.task_scene.update(robot.q, robot.gripper)
                 if robot.hold_reason == HoldReason.ESTOP and not self.ctx.estop_latched:
                     with self.ctx.lock:
                         self.ctx.estop_latched = True
+            if link is not None:
+                events, self._event_seq = link.events_after(self._event_seq)
+                if any(e.kind == "edge.hit" for e in events):
+                    self.task_scene.flash_edge()
             solver = None if link is None else link.solver
             age = None if link is None else link.stats["solver/state"].age_s()
-            self.solver_view.update(solver if age is not None and age < SOLVER_STALE_S else None)
-            self.task_scene.show(self._scene_task())
+            running = active is not None and active.state == TrialState.RUNNING
+            if solver is not None and age is not None and age < SOLVER_STALE_S:
+                self.solver_view.update(solver)
+            elif not running or age is None or age > SOLVER_QUIET_S:
+                self.solver_view.dim()  # the last trial's curves stay, dimmed, until the next one
+
+    def _step_replay(self) -> None:
+        """One scene frame of the loaded replay at its current time."""
+        replay, t = self.replay.replay, self.replay.now()
+        if self._replay_shown != self.replay.trial_id:  # a newly loaded trial
+            self._replay_shown = self.replay.trial_id
+            self._show_task(replay.metadata.get("task"))
+            self.solver_view.clear()
+            self._replay_i, self._replay_t = -1, 0.0
+            self.task_scene.reset_objects()
+        i = replay.robot_index(t)
+        if i < self._replay_i:  # scrubbed back: the objects' story starts again
+            self.task_scene.reset_objects()
+            self._replay_i = -1
+        for k in range(self._replay_i + 1, i):
+            self.task_scene.advance(*replay.robot[k])
+        if i >= 0:
+            q, gripper = replay.robot[i]
+            self.robot_view.update(q, gripper)
+            if i != self._replay_i:
+                self.task_scene.update(q, gripper)
+                self.task_scene.redraw_objects()
+        self._replay_i = max(i, -1)
+        state = replay.solver_at(t)
+        if state is not None:
+            self.solver_view.update(state)
+        else:
+            self.solver_view.dim()
+        if t > self._replay_t and replay.edge_hits(self._replay_t, t):
+            self.task_scene.flash_edge()
+        self._replay_t = t
 
     def step_panels(self) -> None:
         """The readout and speech (every call), the other panels every :data:`SLOW_PANEL_PERIOD_S`."""
@@ -186,6 +274,7 @@ class Console:
             self._last_slow = now
             self.participants.refresh()
             self.trial_list.refresh()
+            self.replay.refresh()
             self.health.refresh()
             self.questionnaire.refresh()
 

@@ -60,3 +60,28 @@ def pose_of_point6(point6, reference_rotation) -> tuple[np.ndarray, np.ndarray] 
     R = pin.exp3(x[3:]) @ np.asarray(reference_rotation)
     qx, qy, qz, qw = pin.Quaternion(R).coeffs()
     return x[:3].copy(), np.array([qw, qx, qy, qz])
+
+
+def icosphere_mesh(radius: float, subdivisions: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """A sphere of ``radius`` (m) centred at the origin: (vertices (n, 3) float32, faces (m, 3) uint32)."""
+    t = (1.0 + 5.0 ** 0.5) / 2.0
+    v = np.array([[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
+                  [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]], dtype=np.float64)
+    f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6],
+         [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10],
+         [8, 6, 7], [9, 8, 1]]
+    vertices = [p / np.linalg.norm(p) for p in v]
+    for _ in range(subdivisions):
+        cache: dict[tuple[int, int], int] = {}
+
+        def mid(a: int, b: int) -> int:
+            key = (min(a, b), max(a, b))
+            if key not in cache:
+                m = vertices[a] + vertices[b]
+                vertices.append(m / np.linalg.norm(m))
+                cache[key] = len(vertices) - 1
+            return cache[key]
+
+        f = [tri for a, b, c in f for tri in ([a, mid(a, b), mid(c, a)], [b, mid(b, c), mid(a, b)],
+                                               [c, mid(c, a), mid(b, c)], [mid(a, b), mid(b, c), mid(c, a)])]
+    return (np.array(vertices) * float(radius)).astype(np.float32), np.array(f, dtype=np.uint32)

@@ -83,6 +83,12 @@ class RigLink:
             self._cond.notify_all()
 
     # -- queries ---------------------------------------------------------------------------------------
+    def events_after(self, seq: int) -> tuple[list[Event], int]:
+        """Events that arrived after event number ``seq`` (at most the kept ones), and the current number."""
+        with self._cond:
+            new = min(self._event_seq - seq, len(self.events))
+            return (list(self.events)[-new:] if new > 0 else []), self._event_seq
+
     def alive(self) -> set[tuple[str, str]]:
         """Nodes alive on the rig now."""
         return set(self.monitor.alive)

@@ -44,7 +44,7 @@ tasks:
       - {name: table, shape: box, center_m: [0.45, -0.28, -0.33], size_m: [0.40, 0.60, 0.04], color: [150, 120, 90]}
       - {name: peg A, shape: cylinder, center_m: [0.45, -0.15, -0.25], size_m: [0.008, 0.0, 0.12], color: [200, 200, 200]}
       - {name: peg B, shape: cylinder, center_m: [0.45, -0.40, -0.25], size_m: [0.008, 0.0, 0.12], color: [200, 200, 200]}
-      - {name: block, shape: box, center_m: [0.45, -0.15, -0.20], size_m: [0.05, 0.05, 0.02], color: [220, 60, 60]}
+      - {name: block, shape: box, center_m: [0.45, -0.15, -0.20], size_m: [0.05, 0.05, 0.02], color: [220, 60, 60], graspable: true}
 
   pouring:
     title: Pouring
@@ -68,7 +68,7 @@ tasks:
     objects:
       - {name: table, shape: box, center_m: [0.45, -0.28, -0.33], size_m: [0.40, 0.60, 0.04], color: [150, 120, 90]}
       - {name: stand, shape: cylinder, center_m: [0.42, -0.15, -0.27], size_m: [0.035, 0.0, 0.08], color: [120, 160, 220]}
-      - {name: cup A, shape: cylinder, center_m: [0.42, -0.15, -0.18], size_m: [0.035, 0.0, 0.10], color: [60, 120, 220]}
+      - {name: cup A, shape: cylinder, center_m: [0.42, -0.15, -0.18], size_m: [0.035, 0.0, 0.10], color: [60, 120, 220], graspable: true}
       - {name: cup B, shape: cylinder, center_m: [0.45, -0.42, -0.26], size_m: [0.04, 0.0, 0.10], color: [240, 200, 60]}
 
   stirring:

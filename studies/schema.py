@@ -64,6 +64,7 @@ class ObjectModel(_Strict):
     center_m: Vec3 = Field(description="object centre (m, task frame)")
     size_m: Vec3 = Field(description="box: x, y, z extents; cylinder/ring: outer radius, inner radius, height (m)")
     color: tuple[int, int, int] = (180, 180, 180)
+    graspable: bool = Field(default=False, description="the gripper can pick it up (the console moves it with the tool)")
 
 
 class EdgeBandModel(_Strict):

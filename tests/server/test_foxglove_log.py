@@ -8,81 +8,23 @@ published JSON schemas (server/foxglove_schemas/, copied unchanged from the MIT-
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
-from jsonschema import Draft202012Validator
-from mcap.reader import make_reader
+from trial_logs import foxglove_validation_errors, read_foxglove_channels, record_a_toy_on_peg_trial
 
-from bus import JointState, MemoryTransport, RigKeys, SolverState
-from server import FakeClock, Session
-from server.foxglove_log import FOXGLOVE_CHANNELS, SCHEMA_DIR, foxglove_schema
+from server.foxglove_log import FOXGLOVE_CHANNELS, foxglove_schema
 from server.scene_style import PARTICLE_END_COLOR, PARTICLE_START_COLOR
-from solver import SharedDynamicCurve
 from solver.robot import load_arm_model
 from studies import load_study
 
-KEYS = RigKeys("default")
-
-
-def _record_a_toy_on_peg_trial(directory, n_ticks: int = 120):
-    """A toy_on_peg trial: the session records while the real SDC follows a hand along segment 1."""
-    study = load_study("paper_hri2018")
-    segment = study.segments("toy_on_peg")[0]
-    model = load_arm_model()
-    rig = MemoryTransport()
-    clock = FakeClock()
-    with Session.create(directory, seed=5, clock=clock, transport=MemoryTransport(rig.hub), practice="none") as s:
-        s.register_participant("P01")
-        info = s.start("P01")
-        assert info.task == "toy_on_peg"  # session seed 5: the first participant starts with toy_on_peg
-        clock.advance(info.countdown_s)
-        s.tick()
-        sdc = SharedDynamicCurve(segment.curve, n_particles=30, w1=0.4, a=0.01, v_max=0.01)
-        ideal = segment.curve.sample(40)
-        qs = []
-        for k in range(n_ticks):
-            t = k / (n_ticks - 1)
-            hand = ideal[0] + t * (ideal[-1] - ideal[0]) + np.array([0.0, 0.02 * np.sin(6 * t), 0, 0, 0, 0])
-            command = sdc.update(hand)
-            q = np.asarray(model.start_q) + np.array([0.2, -0.1, 0.1, 0.3, 0.0, 0.2, -0.1]) * t
-            qs.append(q)
-            now = clock.now_ns()
-            rig.publish(KEYS.robot_state, JointState(k, now, q, np.zeros(7), gripper=t).to_bytes())
-            rig.publish(KEYS.solver_state, SolverState(k, now, particles=sdc.particles, curve=sdc.curve_samples(),
-                                                       ideal=ideal, projection=command, hand=hand,
-                                                       segment=0).to_bytes())
-            clock.advance(0.01)
-        s.fail("the recording ends here")
-        path = directory / s.trial(info.id).log_path
-    return path, qs
-
-
 def test_each_foxglove_channel_validates_against_foxglove_json_schemas(tmp_path):
-    path, qs = _record_a_toy_on_peg_trial(tmp_path / "s")
-    with open(path, "rb") as f:
-        reader = make_reader(f)
-        summary = reader.get_summary()
-        by_topic: dict[str, list] = {}
-        schemas = {}
-        for schema, channel, message in reader.iter_messages(log_time_order=True):
-            by_topic.setdefault(channel.topic, []).append((message.log_time, json.loads(message.data)))
-            schemas[channel.topic] = schema
-        attachments = list(reader.iter_attachments())
-    topics = {c.topic for c in summary.channels.values()}
-    # The existing channels stay; the Foxglove ones are added.
-    assert {"/robot/state", "/solver/state", "/server/events", "/trial/summary"} <= topics
-    assert {spec.topic for spec in FOXGLOVE_CHANNELS} <= topics
-    for spec in FOXGLOVE_CHANNELS:
-        schema = schemas[spec.topic]
-        assert schema.name == spec.schema_name and schema.encoding == "jsonschema"
-        published = json.loads((SCHEMA_DIR / f"{spec.schema_name}.json").read_text())
-        assert json.loads(schema.data) == published  # the file carries Foxglove's schema, unchanged
-        validator = Draft202012Validator(published)
-        for _, data in by_topic[spec.topic]:
-            errors = sorted(validator.iter_errors(data), key=str)
-            assert not errors, f"{spec.topic}: {errors[0].message} at {list(errors[0].absolute_path)}"
+    path, qs = record_a_toy_on_peg_trial(tmp_path / "s")
+    # Each Foxglove channel, read back with the mcap reader, validates against Foxglove's schema.
+    counts = foxglove_validation_errors(path)
+    assert set(counts) == {spec.topic for spec in FOXGLOVE_CHANNELS}
+    by_topic, _, attachments = read_foxglove_channels(path)
+    # The existing channels stay beside them.
+    assert {"/robot/state", "/solver/state", "/server/events", "/trial/summary"} <= set(by_topic)
 
     # /tf: the arm's link frames are FK of the measured joints (the state logged at the same time).
     model = load_arm_model()
