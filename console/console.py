@@ -32,7 +32,7 @@ from console.panels.replay import ReplayPanel
 from console.panels import (ExportPanel, HealthPanel, ParticipantPanel, QuestionnairePanel, TrialControlPanel,
                             TrialListPanel)
 from console.participant_view import ParticipantView
-from console.rig_link import RigLink
+from console.rig_link import RigLink, expected_hold
 from console.robot_view import RobotView, workspace_view
 from console.solver_view import SolverView, legend_html
 from console.speech import Speaker
@@ -66,11 +66,15 @@ class Console:
                     raise ConsoleError(f"port {config.participant_view_port} (participant view) is in use; "
                                        "pick another with --port (the participant view uses port + 1)")
             self.speaker = Speaker(config.speech, browser_clients=self._speech_clients)
+            if self.participant_view is not None:
+                self.participant_view.set_speech_hint(self.speaker.mode == "browser")
         except BaseException:
             self.close()
             raise
         self.ctx = ConsoleContext(session, link, self.speaker, config)
         self.link = link
+        if link is not None:  # holds between trials and before the first command are states, not alarms
+            link.expected = lambda event: expected_hold(event, self._trial_running())
         self.scene_stats = StreamStats(window_s=2.0)
         self._build_scene()
         self._build_gui()
@@ -138,7 +142,7 @@ class Console:
             self.participants = ParticipantPanel(gui, ctx)
         with tabs.add_tab("Trial", icon="player-play"):
             self.trial_control = TrialControlPanel(gui, ctx)
-            self.trial_list = TrialListPanel(gui, ctx)
+            self.trial_list = TrialListPanel(gui, ctx, clients=lambda: list(self.server.get_clients().values()))
         with tabs.add_tab("Replay", icon="history"):
             self.replay = ReplayPanel(gui, ctx)
         with tabs.add_tab("Health", icon="heart-rate-monitor"):
@@ -265,7 +269,7 @@ class Console:
             self._display = display
             self.readout.content = display.html(size="64px", element_id=DISPLAY_ID)
         if self.participant_view is not None:
-            self.participant_view.show(display)
+            self.participant_view.show(self._participant_display(display))
         self._speak(display)
         self.trial_control.refresh()
         self.release.visible = self.ctx.estop_latched
@@ -294,6 +298,15 @@ class Console:
             return Display("ended", clock_text(info.elapsed_s), f"{info.label}: {info.state.value.replace('_', ' ')}", info.id)
         return Display("idle", "-:--", "no trial running")
 
+    def _participant_display(self, display: Display) -> Display:
+        """The readout for the participant: the task's human name, no internal labels or limits."""
+        if display.trial_id is None or display.phase == "idle":
+            return display
+        info = self.session.trial(display.trial_id)
+        title = self.session.study.task(info.task).title if info.task in self.session.study.task_names else info.task
+        what = "Practice" if info.kind == "practice" else f"Trial {info.number}"
+        return Display(display.phase, display.big, f"{what}: {title}", display.trial_id)
+
     def _speak(self, display: Display) -> None:
         """Say each countdown number once, and "Go" when that countdown gives control."""
         key = (display.trial_id, display.phase, display.big if display.phase == "countdown" else "")
@@ -316,6 +329,10 @@ class Console:
             if slot is not None:
                 return slot.task
         return session.study.task_names[0]
+
+    def _trial_running(self) -> bool:
+        active = self.session.active_trial
+        return active is not None and active.state == TrialState.RUNNING
 
     def _speech_clients(self):
         if self.participant_view is not None:

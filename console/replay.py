@@ -6,8 +6,10 @@
     replay.solver_at(t)                      # bus.SolverState, or None when the solver was quiet (> 0.5 s)
     replay.edge_hits(t0, t1)                 # edge.hit events in (t0, t1]
 
-``t`` counts seconds from the log's first robot or solver state. :class:`ReplayClock` is the
-play/pause/scrub/speed state the console's replay panel drives.
+``t`` counts seconds from :data:`LEAD_S` before the trial started (the server's ``trial.start``
+event; the countdown before it is left out), or from the log's first robot or solver state when
+that is later or the log has no start. :class:`ReplayClock` is the play/pause/scrub/speed state the
+console's replay panel drives.
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ from server import read_trial_log
 
 SOLVER_QUIET_S = 0.5
 """A solver state older than this (s) at the replay time is not drawn as live (the curves dim)."""
+LEAD_S = 1.0
+"""The replay starts this long (s) before the trial's start (the end of its countdown)."""
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0)
 """Playback speeds the console offers."""
 
@@ -63,7 +67,12 @@ class TrialReplay:
         solver = log.on("/solver/state")
         firsts = [ms[0].log_time for ms in (robot, solver) if ms]
         start = min(firsts) if firsts else (log.messages[0].log_time if log.messages else 0)
+        started = [m.log_time for m in log.on("/server/events") if m.data.get("kind") == "trial.start"]
+        if started:
+            start = max(start, started[0] - int(LEAD_S * 1e9))
         replay = cls(Path(path), dict(log.metadata.get("sdc.trial", {})), start_ns=start)
+        robot = [m for m in robot if m.log_time >= start] or robot[-1:]  # the state at the start, at least
+        solver = [m for m in solver if m.log_time >= start]
         for m in robot:
             replay.robot_t.append((m.log_time - start) / 1e9)
             replay.robot.append((np.asarray(m.data["q"], dtype=np.float64), float(m.data.get("gripper") or 0.0)))

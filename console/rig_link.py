@@ -15,6 +15,7 @@ from __future__ import annotations
 import collections
 import threading
 import time
+from typing import Callable
 
 from bus import Event, HandSample, JointState, RigKeys, SolverState, TrialControl, WireError, now_ns
 from bus.liveliness import LivelinessMonitor
@@ -26,6 +27,15 @@ from console.stream_stats import StreamStats
 EXPECTED_NODES = (("hubo", "arm"), ("solver", "main"), ("mocap", "hand"))
 """The rig's processes the health panel expects to see alive (role, name)."""
 STREAMS = ("mocap/hand", "robot/state", "solver/state")
+
+
+def expected_hold(event: Event, trial_running: bool = False) -> bool:
+    """An arm hold that is a state, not an alarm: waiting for the first command (at start, after an
+    e-stop release) or, with no trial running, the watchdog holding the arm still after the solver stopped."""
+    if event.kind != "hubo.hold":
+        return False
+    reason = (event.detail or {}).get("reason")
+    return reason == "NO_COMMAND" or (reason == "WATCHDOG" and not trial_running)
 
 
 class RigLink:
@@ -41,7 +51,11 @@ class RigLink:
         self.events: collections.deque[Event] = collections.deque(maxlen=max_events)
         """The latest events of every process, oldest first."""
         self.alarms: collections.deque[Event] = collections.deque(maxlen=50)
-        """Warning and error events, oldest first."""
+        """Warning and error events, oldest first (not the expected ones, see ``expected``)."""
+        self.expected: Callable[[Event], bool] = expected_hold
+        """Which warnings are expected states, not alarms (the console tells whether a trial runs)."""
+        self.expected_count = 0
+        """Warnings classed as expected since the start."""
         self._cond = threading.Condition()
         self._event_seq = 0
         self._subs = [
@@ -79,7 +93,14 @@ class RigLink:
             self.events.append(event)
             self._event_seq += 1
             if event.level in ("warning", "error"):
-                self.alarms.append(event)
+                try:
+                    expected = self.expected(event)
+                except Exception:  # noqa: BLE001 - a classifier fault must not hide an alarm
+                    expected = False
+                if expected:
+                    self.expected_count += 1
+                else:
+                    self.alarms.append(event)
             self._cond.notify_all()
 
     # -- queries ---------------------------------------------------------------------------------------

@@ -72,16 +72,30 @@ class Supervisor:
         if log:
             log.close()
 
-    def wait_ready(self, timeout_s: float = 60.0) -> None:
-        """Wait until every child printed its ready line; raise naming the ones that did not."""
-        deadline = time.monotonic() + timeout_s
+    def wait_ready(self, timeout_s: float | None = None, *, progress=None, progress_every_s: float = 10.0) -> None:
+        """Wait until every child printed its ready line; raise naming one that exited first.
+
+        No fixed limit by default (``timeout_s`` None): the first start on a slow machine compiles the
+        solver's kernels (minutes under load), so a live child is waited for, with ``progress(text)``
+        (default: a line on stderr) every ``progress_every_s`` seconds naming who is still starting.
+        """
+        start = time.monotonic()
+        next_report = start + progress_every_s
+        report = progress or (lambda text: print(text, file=sys.stderr, flush=True))
         for child in self.children:
             while not child.ready.wait(0.1):
                 if child.process.poll() is not None:
                     tail = "\n".join(child.lines[-15:])
                     raise RuntimeError(f"{child.name} exited with code {child.process.returncode} before it was ready:\n{tail}")
-                if time.monotonic() > deadline:
+                now = time.monotonic()
+                if timeout_s is not None and now - start > timeout_s:
                     raise RuntimeError(f"{child.name} was not ready within {timeout_s:.0f} s")
+                if now >= next_report:
+                    next_report = now + progress_every_s
+                    waiting = [c.name for c in self.children if not c.ready.is_set()]
+                    report(f"starting: waiting for {', '.join(waiting)} ({now - start:.0f} s"
+                           + ("; the solver's first start compiles its kernels, cached afterwards" if "solver" in waiting else "")
+                           + ")")
 
     def failed(self) -> list[Child]:
         """Children that exited on their own."""

@@ -108,6 +108,8 @@ class TrialRecorder:
         """Payloads that failed to decode, per bus key."""
         self.write_errors = 0
         """Messages that could not be written (logged)."""
+        self.last_flush_monotonic: float | None = None
+        """``time.monotonic()`` of the last flush to disk (None before the first)."""
 
     # -- lifecycle ---------------------------------------------------------------------------------
 
@@ -303,3 +305,4 @@ class TrialRecorder:
         self._writer.flush()
         if self.fsync:
             os.fsync(self._file.fileno())
+        self.last_flush_monotonic = time.monotonic()

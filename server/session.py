@@ -340,6 +340,12 @@ class Session:
             self.tick()
             return None if self._active is None else self._active.info
 
+    @property
+    def active_recorder(self) -> TrialRecorder | None:
+        """The recorder of the trial in its countdown or running (None between trials)."""
+        with self._lock:
+            return None if self._active is None else self._active.recorder
+
     def countdown_remaining(self) -> float:
         """Seconds of countdown left (0 when none runs)."""
         with self._lock:

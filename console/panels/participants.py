@@ -76,7 +76,7 @@ class ParticipantPanel:
             practice += f": direct mimicry, up to {practice_s / 60:g} min; Stop ends it"
         rows = [
             ("Participant", p.id + ("" if p.status == "active" else f" ({p.status})")),
-            ("Condition", f"{condition.title} ({p.condition})"),
+            ("Condition", condition_text(condition.title, p.condition)),
             ("Block", f"{p.block + 1}, position {p.block_position + 1}"),
             ("Task order", " → ".join(tasks)),
             ("Next", next_text),
@@ -88,3 +88,12 @@ class ParticipantPanel:
         return (f'<table id="sdc-participant-info" data-participant="{html.escape(p.id)}" '
                 f'data-condition="{html.escape(p.condition)}" data-next="{html.escape(next_text)}" '
                 f'style="font-size:0.9em">{body}</table>')
+
+
+def condition_text(title: str, name: str) -> str:
+    """``title (name)``, without repeating the name when the title already ends with it in brackets
+    (``Underhelping (direct mimicry)`` + ``direct`` -> ``Underhelping (direct mimicry)``)."""
+    t = title.strip()
+    if t.endswith(")") and name.lower() in t[t.rfind("(") + 1:].lower():
+        return t
+    return f"{t} ({name})"

@@ -3,7 +3,8 @@
 While a replay is loaded the 3D scene (and the plots) show the log at the replay time instead of the
 live rig; *Back to live* (or a trial starting) returns to the rig. ``#sdc-replay`` carries
 ``data-state`` (``live``, ``paused``, ``playing``), ``data-t`` (replay time, s), ``data-duration``
-(s) and ``data-trial`` (the trial id) for tests and scripts.
+(s), ``data-start-ns`` (the log time of replay time 0, ns since the Unix epoch) and ``data-trial``
+(the trial id) for tests and scripts.
 """
 
 from __future__ import annotations
@@ -118,7 +119,7 @@ class ReplayPanel:
         t = self.clock.now()
         state = "playing" if self.clock.playing else "paused"
         return (f'<div id="{REPLAY_ID}" data-state="{state}" data-t="{t:.3f}" data-duration="{self.replay.duration_s:.3f}" '
-                f'data-trial="{self.trial_id}" style="font-size:0.85em">Replaying {html.escape(self.replay.label())}: '
+                f'data-start-ns="{self.replay.start_ns}" data-trial="{self.trial_id}" style="font-size:0.85em">Replaying {html.escape(self.replay.label())}: '
                 f"{t:.1f} / {self.replay.duration_s:.1f} s, {state}, {self.clock.speed:g}x</div>")
 
 

@@ -123,7 +123,14 @@ def _run_console(args) -> int:
             sup.start("hubo", "hubo", "--backend", "sim", *port)
             sup.start("solver", "solver", "--study", args.study, *port)
             sup.start("mocap", "mocap", "--backend", "synthetic", *port)
-            sup.wait_ready()
+            app.console.ctx.preparing = "Starting the rig"  # the console shows it until the rig is ready
+
+            def progress(text: str) -> None:
+                print(f"sdc demo: {text}", file=sys.stderr, flush=True)
+                app.console.ctx.preparing = text[0].upper() + text[1:]
+
+            sup.wait_ready(progress=progress)
+            app.console.ctx.preparing = None
             wait_for_rig(transport, RigKeys(rig.name))
             announce(app, headline="sdc demo: ready")
             while not stop.wait(0.5):

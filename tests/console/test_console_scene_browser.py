@@ -143,17 +143,18 @@ def test_scene_block_on_peg_b_foxglove_log_and_a_replay_scrubbed_to_its_middle(t
         rgb, _ = canvas_rgb(page)
         page.screenshot(path=str(tmp_path / "4_replay_middle.png"))
         replayed_trial = int(page.locator("#sdc-replay").get_attribute("data-trial"))
+        start_ns = int(page.locator("#sdc-replay").get_attribute("data-start-ns"))
         browser.close()
 
     # The replayed frame shows the arm where the log says at that time, with the SDC's particles.
     log_path = next((tmp_path / "session" / "trials" / "P01" / "toy_on_peg").glob("02_trial_a*.mcap"))
     log = read_trial_log(log_path)
     states = log.on("/robot/state")
-    first = min(m.log_time for m in states + log.on("/solver/state"))
-    q = [m for m in states if (m.log_time - first) / 1e9 <= t][-1].data["q"]
-    q0 = states[0].data["q"]
-    px, px0 = (_gripper_housing_px(qq, view_preset("task", task), rgb.shape) for qq in (q, q0))
-    assert np.linalg.norm(px - px0) > 40, "the arm barely moves in this trial: the check could not fail"
+    started = next(m.log_time for m in log.on("/server/events") if m.data["kind"] == "trial.start")
+    assert started - 2e9 < start_ns <= started  # the replay starts just before the trial's start
+    q = [m for m in states if (m.log_time - start_ns) / 1e9 <= t][-1].data["q"]
+    px, px_end = (_gripper_housing_px(qq, view_preset("task", task), rgb.shape) for qq in (q, states[-1].data["q"]))
+    assert np.linalg.norm(px - px_end) > 40, "the arm is drawn at its end pose mid-trial: the check could not tell"
     ys, xs = np.nonzero(_orange_mask(_scene(rgb)))
     xs, ys = xs + SCENE_X.start, ys + SCENE_Y.start
     keep = np.ones(len(xs), dtype=bool)
