@@ -14,6 +14,7 @@ no study logic: every decision is the session server's; the console only shows a
 
 from __future__ import annotations
 
+import bisect
 import logging
 import threading
 import time
@@ -33,6 +34,7 @@ from console.panels import (ExportPanel, HealthPanel, ParticipantPanel, Question
                             TrialListPanel)
 from console.participant_view import ParticipantView
 from console.rig_link import RigLink, expected_hold
+from console.live_plots import REDRAW_PERIOD_S, LivePlots, assist_parameter
 from console.robot_view import RobotView, workspace_view
 from console.solver_view import SolverView, legend_html
 from console.speech import Speaker
@@ -97,6 +99,7 @@ class Console:
         self._trial_shown: int | None = None
         self._replay_shown: int | None = None
         self._replay_i, self._replay_t = -1, 0.0
+        self._replay_plot_next = 0.0
         self._event_seq = 0
         self._show_task(self._scene_task())
         self.set_view("task")
@@ -135,6 +138,8 @@ class Console:
                                          hint="camera: the task's workspace, the whole robot, the participant's viewpoint")
         self.view.on_click(lambda event: self.set_view(event.target.value.lower()))
         gui.add_html(legend_html())
+        with gui.add_folder("Live plots", expand_by_default=True):
+            self.plots = LivePlots(gui)
         self.estop.on_click(lambda event: guarded(self.estop_status, ESTOP_ID, self._estop))
         self.release.on_click(lambda event: guarded(self.estop_status, ESTOP_ID, self._release))
         tabs = gui.add_tab_group()
@@ -227,6 +232,9 @@ class Console:
             age = None if link is None else link.stats["solver/state"].age_s()
             running = active is not None and active.state == TrialState.RUNNING
             if solver is not None and age is not None and age < SOLVER_STALE_S:
+                if solver.seq != self.solver_view.last_seq:
+                    self.plots.series.push(solver.t_ns / 1e9, solver, None if active is None else
+                                           assist_parameter(active.controller, active.parameters))
                 self.solver_view.update(solver)
             elif not running or age is None or age > SOLVER_QUIET_S:
                 self.solver_view.dim()  # the last trial's curves stay, dimmed, until the next one
@@ -239,6 +247,7 @@ class Console:
             self._show_task(replay.metadata.get("task"))
             self.solver_view.clear()
             self._replay_i, self._replay_t = -1, 0.0
+            self._replay_plot_next = 0.0
             self.task_scene.reset_objects()
         i = replay.robot_index(t)
         if i < self._replay_i:  # scrubbed back: the objects' story starts again
@@ -258,9 +267,25 @@ class Console:
             self.solver_view.update(state)
         else:
             self.solver_view.dim()
+        now = time.monotonic()
+        if now >= self._replay_plot_next:  # the plots' window ending at t, a few times a second
+            self._replay_plot_next = now + REDRAW_PERIOD_S
+            self._replay_plots(replay, t)
+            self.plots.redraw(now, force=True)
         if t > self._replay_t and replay.edge_hits(self._replay_t, t):
             self.task_scene.flash_edge()
         self._replay_t = t
+
+    def _replay_plots(self, replay, t: float) -> None:
+        """The plots' window ending at replay time ``t``, from the log (what the live plots showed)."""
+        series = self.plots.series
+        series.clear()
+        m = replay.metadata
+        assist = assist_parameter(m.get("controller", ""), m.get("parameters", "{}"))
+        lo = bisect.bisect_left(replay.solver_t, t - series.window_s)
+        hi = bisect.bisect_right(replay.solver_t, t)
+        for k in range(lo, hi):
+            series.push(replay.solver_t[k], replay.solver[k], assist)
 
     def step_panels(self) -> None:
         """The readout and speech (every call), the other panels every :data:`SLOW_PANEL_PERIOD_S`."""
