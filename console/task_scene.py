@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from server.scene_style import EDGE_BAND_COLOR
-from solver.robot import ArmModel
+from solver.robot import ArmModel, load_arm_model
 from solver.robot.visuals import wxyz_of
 from studies import Study
 
@@ -47,7 +47,7 @@ class TaskScene:
         self._handles: list = []
         self.object_handles: dict[str, object] = {}
         self.objects: TaskObjects | None = None
-        self._arm = ArmModel()  # its own pinocchio data: the console loop's thread only
+        self._arm = ArmModel(load_arm_model().description)  # the selected arm, its own pinocchio data (this thread)
         self.reference_rotation = self._arm.fk(self._arm.start_q)[1]
         self._band = None
         self._flash_until = 0.0
