@@ -209,6 +209,11 @@ class TrialRecorder:
         t = self.clock.now_ns() if at_monotonic_ns is None else at_monotonic_ns
         self._queue.put(("server", self._log_time(t), event))
 
+    def message_count(self) -> int:
+        """Messages written so far (all topics; safe from any thread)."""
+        with self._lock:
+            return sum(self.counts.values())
+
     def log_time_of(self, monotonic_ns: int) -> int:
         """The MCAP ``log_time`` of a time on the session clock (ns)."""
         return self._log_time(monotonic_ns)

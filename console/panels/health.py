@@ -115,7 +115,7 @@ class HealthPanel:
             name = str(recorder.path)
         flushed = recorder.last_flush_monotonic
         ago = "never" if flushed is None else f"{max(time.monotonic() - flushed, 0.0):.1f} s ago"
-        messages = sum(recorder.counts.values())
+        messages = recorder.message_count()
         return name, (_span(RED, "● REC") + f" {html.escape(name)} · {messages} messages · flushed {ago}"
                       + (f" · {recorder.write_errors} write errors" if recorder.write_errors else ""))
 
