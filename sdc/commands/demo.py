@@ -118,6 +118,8 @@ def _run_console(args) -> int:
     rig = with_overrides(load_rig_config(), zenoh={"port": args.zenoh_port})
     with Supervisor() as sup, ZenohTransport.from_rig(rig, role="server") as transport:
         # The console first: a port in use or a locked session fails before any rig process starts.
+        print("sdc demo: starting the console (without numba's cache, e.g. before scripts/setup, it compiles "
+              "the curve kernels first: minutes on a loaded machine)", file=sys.stderr, flush=True)
         with ConsoleApp.open(args.data, transport, RigKeys(rig.name), config, study=args.study,
                              practice=args.practice, seed=args.session_seed) as app:
             sup.start("hubo", "hubo", "--backend", "sim", *port)
