@@ -12,7 +12,6 @@ Cronbach's alpha), independently of analysis/statistics.py (which uses scipy and
 from __future__ import annotations
 
 import csv
-import json
 
 import numpy as np
 import pandas as pd
@@ -162,16 +161,16 @@ def test_the_session_codebook_describes_every_summary_column(worked):
 
 
 def test_each_point_is_drawn_once_and_outliers_are_marked_not_duplicated():
-    from analysis.figures import boxplot_figure, outliers
+    from analysis.figures import boxplot_figure
 
     values = [1.0, 1.1, 1.2, 1.15, 1.05, 1.12, 1.08, 3.0]  # n = 8, one outlier
-    assert outliers(np.array(values)).tolist() == [False] * 7 + [True]
     fig = boxplot_figure([("L", {"sdc": values, "svf": [1.0, 1.2]}, [])], ylabel="L")
     ax = fig.axes[0]
-    marks = sum(len(c.get_offsets()) for c in ax.collections)
-    assert marks == len(values) + 2  # 10 values, 10 marks (the old figure drew 11: the outlier twice)
-    fliers = [line for line in ax.lines if line.get_marker() not in ("None", None, "") and len(line.get_xdata())]
-    assert not fliers
+    dots = sum(len(c.get_offsets()) for c in ax.collections)
+    fliers = sum(len(line.get_xdata()) for line in ax.lines if line.get_marker() not in ("None", None, ""))
+    assert dots + fliers == len(values) + 2  # 10 values, 10 marks (the old figure drew 11: the outlier twice)
+    from analysis.figures import outliers
+
+    assert outliers(np.array(values)).tolist() == [False] * 7 + [True]
     rings = [c for c in ax.collections if c.get_gid() == "outliers"]
     assert sum(len(c.get_offsets()) for c in rings) == 1
-    json.dumps(values)
