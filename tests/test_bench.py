@@ -47,6 +47,12 @@ def test_bench_sdc_and_ik_quick_json(capsys):
         assert r["unreached_ticks"] == 0 and r["min_clearance_m"] > 0.0, (name, r)
         assert r["max_joint_speed_rad_s"] <= velocity_limit + 1e-9, (name, r)
     assert ik["max_position_error_m"] == max(ik["stirring"]["max_position_error_m"], ik["pouring"]["max_position_error_m"])
+    # issue 12: the hand out of reach and back, and a wrist flip that needs the escape (measured: 1 escape,
+    # back within 5 mm 0.09-0.54 s after the out-of-reach excursions came to rest, 1.45 s after the flip)
+    exc = ik["excursions"]
+    assert ik["escapes"] >= 1 and ik["escape_ticks"] > 0 and ik["escape_searches"] >= ik["escapes"], ik
+    assert len(exc["reconverge_s"]) == 5 and max(exc["reconverge_s"][:4]) < 1.0 and ik["reconverge_max_s"] < 3.0, exc
+    assert _times_ok(ik["cpu_median_us"], ik["cpu_p99_us"], ik["cpu_max_us"]), ik
 
 
 def test_bench_text_output_and_unknown_section(capsys):

@@ -6,8 +6,10 @@ Both paths start from the arm's start configuration: 2 s of approach to the path
 a 2 s minimum-jerk line from (0.45, -0.15, -0.05) to (0.45, -0.33, -0.02) m while the tool rolls
 1.75 rad about the task x axis, 1 s hold, and back. Excursions: the hand leaves the workspace from
 the start pose (0.9 m along +z, +x+z, +x-z and +x at 0.5 m/s: up to 0.4 m past the arm's reach),
-stays 0.3 s and comes back to hold the start pose 1 s; the stall watch, seed search and escape run
-here if anywhere. Times are wall-clock per ``IkSolver.solve``; ``median_us``, ``p99_us`` and
+stays 0.3 s and comes back to hold the start pose 1 s, then a wrist flip (pi about the tool's x
+axis at 4 rad/s, 0.5 s held, back, 3 s held); the stall watch, seed search and escape run
+here if anywhere. Times are wall-clock per ``IkSolver.solve`` (``cpu_median_us``, ``cpu_p99_us``,
+``cpu_max_us``: the thread's CPU time per solve, what the tick costs without the machine's other load); ``median_us``, ``p99_us`` and
 ``max_us`` (the worst tick) cover all three paths, each path also has its own. ``escape_searches``,
 ``escapes`` and ``escape_ticks`` count how often a stall search began, an escape started and ticks
 were spent escaping; ``reconverge_max_s`` is the longest time from an excursion's hand coming to
@@ -39,6 +41,9 @@ EXCURSION_DIRECTIONS = ((0.0, 0.0, 1.0), (1.0, 0.0, 1.0), (1.0, 0.0, -1.0), (1.0
 EXCURSION_HOLD_OUT_S = 0.3
 EXCURSION_HOLD_IN_S = 1.0
 RECONVERGED_M = 0.005
+FLIP_SPEED_RAD_S = 4.0
+FLIP_HOLD_S = 0.5
+FLIP_REST_S = 3.0
 
 
 def _min_jerk(s: float) -> float:
@@ -74,8 +79,8 @@ def pour_path(R_start: np.ndarray, pours: int) -> list[tuple[np.ndarray, np.ndar
     return out
 
 
-def excursion_path(start_p: np.ndarray, R_start: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], list[int]]:
-    """Goals of the excursions out of reach and back, and the tick index where each return comes to rest."""
+def excursion_path(start_p: np.ndarray, R_start: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], list[tuple[int, int]]]:
+    """Goals of the excursions out of reach and back, and (tick index, ticks held) where each return comes to rest."""
     out: list[tuple[np.ndarray, np.ndarray]] = []
     rests = []
     n = int(round(EXCURSION_M / EXCURSION_SPEED_M_S / DT_S))
@@ -84,8 +89,18 @@ def excursion_path(start_p: np.ndarray, R_start: np.ndarray) -> tuple[list[tuple
         out += [(start_p + (far - start_p) * (k / n), R_start) for k in range(1, n + 1)]
         out += [(far, R_start)] * int(round(EXCURSION_HOLD_OUT_S / DT_S))
         out += [(far + (start_p - far) * (k / n), R_start) for k in range(1, n + 1)]
-        rests.append(len(out))
-        out += [(start_p, R_start)] * int(round(EXCURSION_HOLD_IN_S / DT_S))
+        hold = int(round(EXCURSION_HOLD_IN_S / DT_S))
+        rests.append((len(out), hold))
+        out += [(start_p, R_start)] * hold
+    # a wrist flip: the tool turned by pi about its own x axis at 4 rad/s and back (the orientation drives
+    # the elbow through its fold: the escape runs here)
+    m = int(round(np.pi / FLIP_SPEED_RAD_S / DT_S))
+    turn = [Rotation.from_rotvec(R_start[:, 0] * np.pi * k / m).as_matrix() @ R_start for k in range(1, m + 1)]
+    out += [(start_p, R) for R in turn] + [(start_p, turn[-1])] * int(round(FLIP_HOLD_S / DT_S))
+    out += [(start_p, R) for R in reversed(turn[:-1])] + [(start_p, R_start)]
+    hold = int(round(FLIP_REST_S / DT_S))
+    rests.append((len(out), hold))
+    out += [(start_p, R_start)] * hold
     return out, rests
 
 
@@ -107,15 +122,18 @@ def track(solver, model, path) -> dict:
     for goal_p, goal_R in _approach(p0, R0, *path[0]):
         q = solver.solve(goal_p, goal_R, q, DT_S).q
     times = np.empty(len(path), dtype=np.int64)
+    cpu = np.empty(len(path), dtype=np.int64)
     errors = np.empty(len(path))
     pos_err = rot_err = speed = 0.0
     clearance = np.inf
     clipped = 0
     unreached = 0
     for i, (goal_p, goal_R) in enumerate(path):
+        c0 = time.thread_time_ns()
         t0 = time.perf_counter_ns()
         res = solver.solve(goal_p, goal_R, q, DT_S)
         times[i] = time.perf_counter_ns() - t0
+        cpu[i] = time.thread_time_ns() - c0
         speed = max(speed, float(np.max(np.abs(res.q - q))) / DT_S)
         q = res.q
         errors[i] = res.position_error_m
@@ -127,6 +145,7 @@ def track(solver, model, path) -> dict:
     us = times / 1e3
     return {
         "times_ns": times,
+        "cpu_ns": cpu,
         "errors_m": errors,
         "median_us": float(np.median(us)),
         "p99_us": float(np.percentile(us, 99)),
@@ -153,15 +172,19 @@ def run(quick: bool = False) -> dict:
     path, rests = excursion_path(model.fk(model.start_q)[0], R_start)
     exc = track(solver, model, path)
     counts = {k: v - before[k] for k, v in solver.escape_counts.items()}
-    exc["reconverge_s"] = [_reconverge_s(exc["errors_m"], r) for r in rests]
+    exc["reconverge_s"] = [_reconverge_s(exc["errors_m"], r, n) for r, n in rests]
     for r in (stir, pour, exc):
         r.pop("errors_m")
     times_us = np.concatenate([stir.pop("times_ns"), pour.pop("times_ns"), exc.pop("times_ns")]) / 1e3
+    cpu_us = np.concatenate([stir.pop("cpu_ns"), pour.pop("cpu_ns"), exc.pop("cpu_ns")]) / 1e3
     return {
         "median_us": float(np.median(times_us)),
         "p99_us": float(np.percentile(times_us, 99)),
         "max_us": float(np.max(times_us)),
         "solves": int(times_us.size),
+        "cpu_median_us": float(np.median(cpu_us)),
+        "cpu_p99_us": float(np.percentile(cpu_us, 99)),
+        "cpu_max_us": float(np.max(cpu_us)),
         "rate_hz": 1.0 / DT_S,
         "target_median_us": 100.0,
         "stirring": stir,
@@ -176,9 +199,9 @@ def run(quick: bool = False) -> dict:
     }
 
 
-def _reconverge_s(errors: np.ndarray, rest: int) -> float:
-    """Seconds from tick ``rest`` until the error stays under RECONVERGED_M for the rest of that hold."""
-    hold = errors[rest:rest + int(round(EXCURSION_HOLD_IN_S / DT_S))]
+def _reconverge_s(errors: np.ndarray, rest: int, ticks: int) -> float:
+    """Seconds from tick ``rest`` until the position error stays under RECONVERGED_M for the rest of its ``ticks`` held."""
+    hold = errors[rest:rest + ticks]
     bad = np.nonzero(hold >= RECONVERGED_M)[0]
     return float(0.0 if bad.size == 0 else (bad[-1] + 1) * DT_S)
 
@@ -186,7 +209,8 @@ def _reconverge_s(errors: np.ndarray, rest: int) -> float:
 def describe(result: dict) -> str:
     lines = [
         f"IK solve: median {result['median_us']:.1f} us, p99 {result['p99_us']:.1f} us, max {result['max_us']:.0f} us "
-        f"over {result['solves']} solves at {result['rate_hz']:.0f} Hz (target <= {result['target_median_us']:.0f} us median)"
+        f"over {result['solves']} solves at {result['rate_hz']:.0f} Hz (target <= {result['target_median_us']:.0f} us median); "
+        f"CPU per solve median {result['cpu_median_us']:.1f} us, p99 {result['cpu_p99_us']:.1f} us, max {result['cpu_max_us']:.0f} us"
     ]
     for name in ("stirring", "pouring"):
         r = result[name]
