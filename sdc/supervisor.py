@@ -62,13 +62,13 @@ class Supervisor:
         log = open(self.log_dir / f"{child.name}.log", "a") if self.log_dir else None
         for line in child.process.stderr:
             child.lines.append(line.rstrip("\n"))
-            if ": ready (" in line:
-                child.ready.set()
             if log:
                 log.write(line)
                 log.flush()
             if self.echo and (": ready (" in line or " ERROR" in line or "Traceback" in line):
                 print(f"[{child.name}] {line.rstrip()}", file=sys.stderr, flush=True)
+            if ": ready (" in line:  # after the echo: whoever waits for it prints after this child's line
+                child.ready.set()
         if log:
             log.close()
 
