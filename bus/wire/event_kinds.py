@@ -104,6 +104,7 @@ PREFIX_ROLES: dict[str, tuple[str, ...]] = {
     "edge": ("solver",),
     "control": ("solver",),
     "trial": ("solver", "server"),
+    "practice": ("server",),  # the session server's practice.segment / practice.edge_hit (issue 13)
 }
 """Senders of the kinds not listed in :data:`KIND_SPECS`, by the kind's first dotted part."""
 
