@@ -138,10 +138,13 @@ class Console:
                                          hint="camera: the task's workspace, the whole robot, the participant's viewpoint")
         self.view.on_click(lambda event: self.set_view(event.target.value.lower()))
         gui.add_html(legend_html())
-        with gui.add_folder("Live plots", expand_by_default=True):
-            self.plots = LivePlots(gui)
+
         self.estop.on_click(lambda event: guarded(self.estop_status, ESTOP_ID, self._estop))
         self.release.on_click(lambda event: guarded(self.estop_status, ESTOP_ID, self._release))
+        plots_panel = gui.add_panel()  # beside the scene: a small window at the bottom left, movable
+        with plots_panel.add_tab("Live plots", icon="chart-line"):
+            self.plots = LivePlots(gui)
+        plots_panel.float(x=12, y=-12, width=330)
         tabs = gui.add_tab_group()
         with tabs.add_tab("Participant", icon="user"):
             self.participants = ParticipantPanel(gui, ctx)
@@ -238,6 +241,7 @@ class Console:
                 self.solver_view.update(solver)
             elif not running or age is None or age > SOLVER_QUIET_S:
                 self.solver_view.dim()  # the last trial's curves stay, dimmed, until the next one
+            self.plots.redraw(time.monotonic())
 
     def _step_replay(self) -> None:
         """One scene frame of the loaded replay at its current time."""

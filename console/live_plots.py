@@ -112,21 +112,24 @@ class PlotSeries:
 
 
 class LivePlots:
-    """Four small uPlot charts in the GUI, redrawn from a :class:`PlotSeries`."""
+    """Four small uPlot charts in the GUI (in the current container), redrawn from a :class:`PlotSeries`.
+
+    Their colours avoid the particles' violet..pink (the scene tests count those pixels)."""
 
     def __init__(self, gui) -> None:
         self.series = PlotSeries()
         self._next = 0.0
         empty = (np.zeros(2), np.full(2, np.nan))
         x = {"label": "t (s)"}
-        common = dict(height=110, legend={"show": True}, cursor={"show": False})
+        common = dict(height=78, legend={"show": True}, cursor={"show": False},
+                      scales={"x": {"time": False}})  # seconds before now, not a date
         self.speed = gui.add_uplot(empty + (np.full(2, np.nan),),
                                    (x, {"label": "hand (m/s)", "stroke": _rgb(HAND_COLOR), "width": 2},
                                     {"label": "command (m/s)", "stroke": _rgb(COMMAND_COLOR), "width": 2}),
                                    title="speed", **common)
         self.deviation = gui.add_uplot(empty, (x, {"label": "deviation (mm)", "stroke": _rgb(IDEAL_COLOR), "width": 2}),
                                        title="command - idealized curve", **common)
-        self.assist = gui.add_uplot(empty, (x, {"label": "w1 / k_u", "stroke": "rgb(110,40,210)", "width": 2}),
+        self.assist = gui.add_uplot(empty, (x, {"label": "w1 / k_u", "stroke": "rgb(90,90,140)", "width": 2}),
                                     title="assistance (w1 SDC, k_u fixtures)", **common)
         self.latency = gui.add_uplot(empty, (x, {"label": "hand→command (ms)", "stroke": "rgb(80,80,80)", "width": 2}),
                                      title="latency", **common)

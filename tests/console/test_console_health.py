@@ -59,3 +59,23 @@ def test_idle_is_grey_expected_holds_are_states_alarms_are_counted_and_recording
     assert "<li data-kind='hubo.hold' data-count='3'>" in html and "×3" in html
     assert f'data-recording="{info.log_path}"' in html and "● REC" in html and "messages" in html
     assert "solver/state</td><td><span style='color:#c92a2a'>0 Hz" in html  # silent while a trial runs: red
+
+
+def test_the_live_plots_follow_the_solver_states(rig):
+    import time
+
+    import numpy as np
+
+    from bus import SolverState, now_ns
+
+    console, session, clock, rig_side, keys = rig
+    ideal = np.array([[0.40, -0.20, -0.10, 0, 0, 0], [0.45, -0.20, -0.10, 0, 0, 0]])
+    for k in range(16):  # ~0.5 s of frames: the console redraws the plots every 0.25 s on its own
+        x = 0.40 + 0.002 * k
+        rig_side.publish(keys.solver_state, SolverState(k, now_ns(), ideal=ideal, hand=[x, -0.2, -0.1, 0, 0, 0],
+                                                        projection=[x, -0.197, -0.1, 0, 0, 0], total_s=0.0015).to_bytes())
+        console.step_scene()
+        time.sleep(0.03)
+    t, latency = console.plots.latency.data
+    assert len(t) >= 5 and t[-1] == 0.0 and latency == pytest.approx(np.full(len(t), 1.5))
+    assert console.plots.deviation.data[1] == pytest.approx(np.full(len(console.plots.deviation.data[0]), 3.0))

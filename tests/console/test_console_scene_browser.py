@@ -24,9 +24,9 @@ pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.integration,
               pytest.mark.skipif(chromium_missing_reason() is not None, reason=chromium_missing_reason() or "")]
 
 W, H = 1600, 1000
-SCENE_Y, SCENE_X = slice(170, 950), slice(80, 1190)
+SCENE_Y, SCENE_X = slice(170, 950), slice(360, 1190)
 """The canvas region read for colours: clear of viser's panel (its legend swatches) on the right, the
-software-WebGL notice at the top left and the axes gizmo at the bottom left (px)."""
+software-WebGL notice at the top left, the live plots' window and the axes gizmo at the bottom left (px)."""
 
 
 def _scene(rgb: np.ndarray) -> np.ndarray:
