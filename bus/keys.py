@@ -87,7 +87,10 @@ Measured (``PYTHONPATH=. .venv/bin/python scripts/measure_link_fault.py --outage
 noise: once a queue is congested Zenoh drops at once, without the 1 ms ``wait_before_drop``), with
 BLOCK 45 ms and 16 ms; the first sample after the link's return arrived 3-6 ms later either way.
 Across network namespaces (tests/integration/test_routing_fault_netns.py, 8 outages of 0.75-1 s)
-every stream flowed again within 0.45 s of the link's return (README, decisions 19 and 21).
+every stream flowed again within 0.45 s of the link's return (README, decisions 19 and 21). A healthy
+link loses nothing with DROP: ``sdc bench --only pipeline --quick`` received 500 of 500 commands at
+100 Hz and 5000 of 5000 at 1 kHz (p99 2.7 ms and 1.2 ms, on the loaded 2-core VM, SCHED_FIFO 40).
+A dead link with full buffers: ``tests/bus/test_bus_dead_link.py`` (DROP 3.9 ms longest, BLOCK 5 s).
 """
 
 
