@@ -16,6 +16,10 @@ marked ``# no mutate`` are left alone. Each mutant is written into a private cop
 *survives* when they pass. Survivors are printed with their line: each is a behaviour no test checks
 (or an equivalent change that no test could see). Not run in CI: a few seconds per mutant.
 
+``--in-process`` runs every mutant in this one process instead (scripts/mutation_inprocess.py swaps
+the mutated code into the loaded module; pytest.main per mutant): ~2 s a mutant rather than a fresh
+interpreter's imports, for files without numba kernels. It reads the checkout as it is.
+
 Why not mutmut or cosmic-ray: mutmut 3 routes every function through trampolines, which numba's
 @njit kernels (solver/kernels, solver/robot) cannot compile; this script changes the source text
 only, so a mutated kernel compiles as itself.
