@@ -219,15 +219,19 @@ def run_in_process(work, args) -> None:
     os.chdir(ROOT)
     from mutation_inprocess import apply, module_name_of, undo
 
-    def run() -> int:
-        with contextlib.redirect_stdout(io.StringIO()):
-            return int(pytest.main(["-x", "-q", "-p", "no:cacheprovider", "-o", f"timeout={int(args.timeout)}",
+    def run(show: bool = False) -> int:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            code = int(pytest.main(["-x", "-q", "-p", "no:cacheprovider", "-o", f"timeout={int(args.timeout)}",
                                     *args.pytest_arg, *args.tests]))
+        if show and code != 0:
+            print(out.getvalue()[-4000:], file=sys.stderr)
+        return code
 
     for mutant, _ in work:  # loaded before the baseline, so every test sees the same module objects
         __import__(module_name_of(ROOT, ROOT / mutant.file))
     t0 = time.monotonic()
-    code = run()
+    code = run(show=True)
     print(f"baseline (no mutation): pytest exit {code} in {time.monotonic() - t0:.0f} s", flush=True)
     if code != 0:
         raise SystemExit("the tests do not pass unmutated; fix that first")
