@@ -53,6 +53,10 @@ class Mutant:
     kind: str
     before: str
     after: str
+    in_process: bool = True
+    """False for a change at module or class level (a removed constant, a dataclass field): the
+    in-process swap cannot apply it (other modules keep what they imported, dataclass code is
+    generated), so --in-process skips it and says so; run those without --in-process."""
     outcome: str = ""
     seconds: float = 0.0
 
@@ -94,7 +98,14 @@ def mutants_of(path: Path) -> list[tuple[Mutant, str]]:
             ast.parse(mutated)
         except SyntaxError:
             return
-        out.append((Mutant(rel, span[0], kind, old_text.splitlines()[0][:120], new_text.splitlines()[0][:120]), mutated))
+        stmt, child = node, node
+        while not isinstance(stmt, ast.stmt):
+            child, stmt = stmt, parents[stmt]
+        decorator = child in getattr(stmt, "decorator_list", ())
+        top = decorator or (isinstance(parents.get(stmt), (ast.Module, ast.ClassDef)) and not isinstance(
+            stmt, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)))
+        out.append((Mutant(rel, span[0], kind, old_text.splitlines()[0][:120], new_text.splitlines()[0][:120],
+                           in_process=not top), mutated))
 
     for node in ast.walk(tree):
         if isinstance(node, ast.Compare):
@@ -166,6 +177,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--timeout", type=float, default=180.0, help="seconds per mutant's test run (default 180)")
     parser.add_argument("--lines", default=None, help="only mutants on lines A-B (e.g. 40-90)")
     parser.add_argument("--list", action="store_true", help="list the mutants and run nothing")
+    parser.add_argument("--only-module-level", action="store_true",
+                        help="only the module/class-level mutants (those --in-process skips)")
     parser.add_argument("--json", default=None, metavar="FILE", help="write every mutant and its outcome here")
     parser.add_argument("--pytest-arg", action="append", default=[], help="extra pytest argument (repeatable)")
     parser.add_argument("--in-process", action="store_true",
@@ -178,6 +191,8 @@ def main(argv: list[str] | None = None) -> int:
         if not path.is_file():
             parser.error(f"{f} is not a file in the checkout")
         for mutant, text in mutants_of(path):
+            if args.only_module_level and mutant.in_process:
+                continue
             if args.lines:
                 lo, hi = (int(x) for x in args.lines.split("-"))
                 if not lo <= mutant.line <= hi:
@@ -185,7 +200,7 @@ def main(argv: list[str] | None = None) -> int:
             work.append((mutant, text))
     if args.list:
         for m, _ in work:
-            print(f"{m.file}:{m.line} {m.kind}: {m.before!r} -> {m.after!r}")
+            print(f"{m.file}:{m.line} {m.kind}: {m.before!r} -> {m.after!r}" + ("" if m.in_process else "  [module/class level]"))
         print(f"{len(work)} mutants")
         return 0
 
@@ -195,7 +210,9 @@ def main(argv: list[str] | None = None) -> int:
         run_in_copies(work, args)
     survivors = [m for m in work if m[0].outcome == "survived"]
     killed = sum(m[0].outcome.startswith("killed") for m in work)
-    print(f"\n{killed} killed, {len(survivors)} survived, {len(work) - killed - len(survivors)} errors of {len(work)} mutants")
+    skipped = sum(m[0].outcome.startswith("skipped") for m in work)
+    print(f"\n{killed} killed, {len(survivors)} survived, {skipped} skipped, {len(work) - killed - len(survivors) - skipped} "
+          f"errors of {len(work)} mutants")
     for m, _ in survivors:
         print(f"  SURVIVED {m.file}:{m.line} {m.kind}: {m.before!r} -> {m.after!r}")
     if args.json:
@@ -238,6 +255,10 @@ def run_in_process(work, args) -> None:
     for i, (mutant, text) in enumerate(work, 1):
         path = ROOT / mutant.file
         t0 = time.monotonic()
+        if not mutant.in_process:
+            mutant.outcome = "skipped (module/class level: run without --in-process)"
+            _report(i, len(work), mutant)
+            continue
         try:
             swap = apply(module_name_of(ROOT, path), path, text)
         except Exception as exc:  # noqa: BLE001 - the mutated module does not even load: an import would fail
