@@ -26,6 +26,7 @@ SQUARE = Polyline([[0, 0, 0, 0, 0, 0], [0.1, 0, 0, 0, 0, 0], [0.1, 0.1, 0, 0, 0,
     ({"goal_tolerance_m": 1.5}, r"goal_tolerance_m must be in \(0.0, 1.0\]"),
     ({"goal_tolerance_rad": 0.0}, r"goal_tolerance_rad must be in \(0.0, 3.1416\]"),
     ({"goal_tolerance_rad": 3.2}, r"goal_tolerance_rad must be in \(0.0, 3.1416\]"),
+    ({"laps": 2}, "laps apply to closed curves only"),
 ])
 def test_a_segment_that_cannot_be_is_refused_by_name(kwargs, needle):
     spec = {"name": "reach", "curve": LINE, **kwargs}
