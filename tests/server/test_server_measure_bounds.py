@@ -1,0 +1,48 @@
+"""The section 5.4 measure at its edges: clipping, the refused inputs, the defaults (kills mutants of
+server/summary.py that the worked examples let survive; scripts/mutation_check.py, run on the summary
+module as of issue 16, before issue 13's outcome rework)."""
+
+from __future__ import annotations
+
+import pytest
+
+from server import measure_time, performance
+
+
+def test_time_is_clipped_to_0_and_t_max_and_segments_to_0_and_s_max():
+    assert performance("segments", 0.5, 120.0, segments=1, segments_total=1) == pytest.approx(119.5 / 120)
+    assert performance("segments", -5.0, 120.0, segments=1, segments_total=1) == 1.0  # before the start: t = 0
+    assert performance("segments", 500.0, 120.0, segments=1, segments_total=1) == 0.0
+    assert performance("segments", 60.0, 120.0, segments=0, segments_total=3) == 0.0
+    assert performance("segments", 60.0, 120.0, segments=-2, segments_total=3) == 0.0
+    assert performance("segments", 60.0, 120.0, segments=7, segments_total=3) == 0.5
+    assert performance("edge_hits", 60.0, 120.0, edge_hits=-3, e_max=20) == 0.5
+
+
+def test_the_smallest_allowed_limits_work_and_smaller_ones_are_refused_by_name():
+    assert performance("edge_hits", 60.0, 120.0, edge_hits=0, e_max=1) == 0.5
+    assert performance("segments", 60.0, 120.0, segments=1, segments_total=1) == 0.5
+    for t_max in (0.0, -5.0):
+        with pytest.raises(ValueError, match="t_max must be > 0 s"):
+            performance("segments", 1.0, t_max, segments=1, segments_total=1)
+    with pytest.raises(ValueError, match="s_max must be >= 1"):
+        performance("segments", 1.0, 120.0, segments=0, segments_total=0)
+    with pytest.raises(ValueError, match="e_max must be >= 1"):
+        performance("edge_hits", 1.0, 120.0, edge_hits=0, e_max=0)
+    with pytest.raises(ValueError, match="proficiency 'speed' is unknown; known: segments, edge_hits"):
+        performance("speed", 1.0, 120.0)
+
+
+def test_the_defaults_are_no_segments_of_one_and_no_hits_of_twenty():
+    assert performance("segments", 60.0, 120.0) == 0.0
+    assert performance("segments", 60.0, 120.0, segments=1) == 0.5
+    assert performance("edge_hits", 60.0, 120.0) == 0.5
+    assert performance("edge_hits", 60.0, 120.0, edge_hits=10) == 0.25
+
+
+def test_measure_time_is_clipped_to_t_max_and_falls_back_to_elapsed():
+    assert measure_time("completed", "segments", 130.0, 125.0, 3, 3, 120.0) == 120.0
+    assert measure_time("completed", "segments", 50.0, None, 3, 3, 120.0) == 50.0  # no finish time: elapsed
+    assert measure_time("completed", "segments", None, None, 3, 3, 120.0) == 0.0
+    assert measure_time("completed", "segments", 130.0, None, 1, 3, 120.0) == 120.0
+    assert measure_time("completed", "edge_hits", 50.0, 40.0, 1, 1, 120.0) == 40.0  # laps done: their time
