@@ -145,3 +145,39 @@ def test_default_zenoh_endpoints_are_loopback_only():
     # a peer given a router joins as its client (a Zenoh 1.10 router relays nothing between peers): no listener
     assert endpoints(lan) == ([], ["tcp/192.168.1.10:7447"], False)
     assert not cfg.zenoh.multicast_scouting
+
+
+def test_a_config_file_gets_the_endpoints_given_as_well_never_drops_them(tmp_path, caplog):
+    import json
+
+    from bus.rig_config import LivelinessSettings, ZenohSettings
+    from bus.zenoh_transport import build_config
+
+    file = tmp_path / "zenoh.json5"
+    file.write_text('{mode: "peer", listen: {endpoints: ["tcp/127.0.0.1:1111"]}, connect: {endpoints: ["tcp/127.0.0.1:2222"]}}')
+    kept = build_config(ZenohSettings(config_file=file), LivelinessSettings())
+    assert json.loads(kept.get_json("listen/endpoints")) == ["tcp/127.0.0.1:1111"]  # nothing given: the file's
+    with caplog.at_level("INFO", logger="bus"):
+        merged = build_config(ZenohSettings(config_file=file, listen=["tcp/127.0.0.1:3333"], connect=["tcp/127.0.0.1:4444"]),
+                              LivelinessSettings())
+    assert json.loads(merged.get_json("listen/endpoints")) == ["tcp/127.0.0.1:3333"]
+    assert json.loads(merged.get_json("connect/endpoints")) == ["tcp/127.0.0.1:4444"]
+    assert "replaced by" in caplog.text, "the merge must be said, not silent"
+    routed = build_config(ZenohSettings(config_file=file, router="tcp/127.0.0.1:5555"), LivelinessSettings())
+    assert json.loads(routed.get_json("connect/endpoints")) == ["tcp/127.0.0.1:5555"]
+
+
+def test_a_peer_given_a_router_is_its_client_and_a_loopback_only_peer_connecting_out_is_warned_about(caplog):
+    from bus.rig_config import LivelinessSettings, ZenohSettings
+    from bus.zenoh_transport import build_config, effective_mode
+
+    assert effective_mode(ZenohSettings(router="tcp/10.0.0.1:7447")) == "client"
+    assert effective_mode(ZenohSettings(router="tcp/10.0.0.1:7447"), "router") == "router"
+    assert effective_mode(ZenohSettings()) == "peer"
+    with caplog.at_level("WARNING", logger="bus"):
+        build_config(ZenohSettings(connect=["tcp/10.0.0.1:7447"]), LivelinessSettings())  # the old router recipe
+    assert "cannot reach it" in caplog.text and "--router" in caplog.text
+    caplog.clear()
+    with caplog.at_level("WARNING", logger="bus"):
+        build_config(ZenohSettings(connect=["tcp/10.0.0.1:7447"], listen=["tcp/10.0.0.2:7447"]), LivelinessSettings())
+    assert "cannot reach it" not in caplog.text
