@@ -1,0 +1,71 @@
+"""The fault suite's session server: runs trials the way ``sdc demo --headless`` does, in its own process.
+
+    python driver.py --connect tcp/... [--rig-config FILE]     # then on stdin, one a line:
+    trial TASK CONDITION N SEED                                 # reset, start, wait: prints a JSON result line
+
+It declares its liveliness like the console's session server (``sdc.demo_driver.DemoDriver``), so the
+solver moves the arm only while it is alive. Prints ``ready`` once the rig is seen.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import threading
+import time
+
+from bus import RigKeys, load_rig_config
+from bus.rig_config import with_overrides
+from bus.zenoh_transport import ZenohTransport
+from sdc.demo_driver import DemoDriver
+from studies import load_study
+
+
+ENDS = {"trial.completed", "trial.stopped", "trial.interrupted"}
+
+
+def run_trial(driver: DemoDriver, task: str, condition: str, trial: int, seed: int, stop, limit_s: float = 40.0) -> dict:
+    """Reset (retried until done, 30 s), start, wait for the trial's end (``sdc demo --headless``'s steps; it
+    also ends on ``trial.interrupted``, which DemoDriver.run_trial does not wait for)."""
+    deadline = time.monotonic() + 30.0
+    while True:
+        driver._send(action="reset", task=task)
+        got = driver._wait({"robot.reset_done", "control.rejected"}, 5.0, stop)
+        if got is not None and got.kind == "robot.reset_done":
+            break
+        if time.monotonic() > deadline:
+            return {"end": "no reset", "reason": got.message if got else "timeout"}
+        time.sleep(0.3)
+    t0 = time.monotonic()
+    driver._send(action="start", task=task, trial=trial, condition=condition, parameters={"seed": float(seed)})
+    done = driver._wait(ENDS | {"control.rejected"}, limit_s, stop)
+    if done is None or done.kind != "trial.completed":
+        driver._send(action="stop")
+    return {"end": done.kind if done else "timeout", "t_start": t0, "t_end": time.monotonic(),
+            "message": done.message if done else ""}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--connect", action="append", default=[])
+    parser.add_argument("--listen", action="append", default=[])
+    parser.add_argument("--rig-config")
+    args = parser.parse_args()
+    rig = with_overrides(load_rig_config(args.rig_config), zenoh={"connect": args.connect, "listen": args.listen})
+    keys = RigKeys(rig.name)
+    stop = threading.Event()
+    with ZenohTransport.from_rig(rig, role="server") as bus:
+        driver = DemoDriver(bus, keys, load_study(), print_fn=lambda *a: None)
+        driver.wait_for_rig(60)
+        print("ready", flush=True)
+        for line in sys.stdin:
+            words = line.split()
+            if words[:1] == ["trial"]:
+                task, condition, trial, seed = words[1], words[2], int(words[3]), int(words[4])
+                print(json.dumps(run_trial(driver, task, condition, trial, seed, stop)), flush=True)
+        driver.close()
+
+
+if __name__ == "__main__":
+    main()

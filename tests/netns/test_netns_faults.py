@@ -1,0 +1,209 @@
+"""Issue 11's fault suite: the rig's three processes and the session server in separate network namespaces.
+
+Needs root and CAP_NET_ADMIN (ip netns, veth pairs, a bridge; without them every test skips and says
+why; CI runs as root, so CI runs it). Faults go through a userspace relay per host (tests/netns/relay.py:
+``tc netem`` is not in this kernel): delay +- jitter, TCP-honest loss (a lost segment is retransmitted
+after an RTO, the stream waits behind it) and a pulled cable. Every assertion is made on the Hubo
+bridge's own robot/state, recorded in its namespace, and on the events. Numbers are printed per
+scenario (``pytest -s tests/netns``) as ``NUMBERS <scenario> {...}``.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from faultrig import FaultRig, max_step_ratio, outage_numbers, records  # noqa: E402
+from netlab import NetLab, why_not  # noqa: E402
+
+REASON = why_not()
+pytestmark = [pytest.mark.netns, pytest.mark.integration, pytest.mark.slow,
+              pytest.mark.skipif(REASON is not None, reason=REASON or "")]
+
+HOLD_WITHIN_S = 0.13
+FOLLOW_AGAIN_WITHIN_S = 1.0
+OLDEST_FOLLOWED_S = 0.5
+ALARM_WITHIN_S = 0.2
+
+
+def report(name: str, numbers: dict) -> None:
+    print(f"NUMBERS {name} {json.dumps(numbers, default=lambda x: round(x, 4) if isinstance(x, float) else str(x))}", flush=True)
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("netns")
+    net = NetLab(workdir).up()
+    yield net
+    net.down()
+
+
+@pytest.fixture(scope="module")
+def mutual(lab):
+    rig = FaultRig(lab, lab.workdir, "mutual").start()
+    yield rig
+    rig.stop()
+
+
+def _completed(result: dict) -> bool:
+    return result.get("end") == "trial.completed"
+
+
+@pytest.mark.timeout(200)
+@pytest.mark.parametrize("topology", ["mutual", "router", "client"])
+def test_a_trial_across_the_hosts_in_each_documented_topology(lab, topology, request):
+    rig = request.getfixturevalue("mutual") if topology == "mutual" else FaultRig(lab, lab.workdir, topology).start()
+    try:
+        result = rig.trial()
+        events = [r for r in rig.recorded("server") if r["k"] == "event" and result.get("t_start", 0) <= r["t"] <= result.get("t_end", 0) + 0.5]
+        states = [r for r in rig.recorded("hubo") if r["k"] == "state" and result.get("t_start", 0) <= r["t"] <= result.get("t_end", 0)]
+        numbers = {"end": result.get("end"), "duration_s": result.get("t_end", 0) - result.get("t_start", 0),
+                   "segments": sum(e["kind"] == "segment.complete" for e in events), "states": len(states),
+                   "max_step_over_limit": max_step_ratio(states)}
+        report(f"topology-{topology}", numbers)
+        assert _completed(result), result
+        assert numbers["segments"] == 3
+        assert states and numbers["max_step_over_limit"] <= 1.05
+    finally:
+        if topology != "mutual":
+            rig.stop()
+
+
+@pytest.mark.timeout(120)
+def test_5_ms_delay_and_1_percent_loss_on_the_robot_link(mutual):
+    mutual.lab.relay("hubo", delay_ms=5, jitter_ms=1, loss=0.01, rto_ms=200)
+    try:
+        result = mutual.trial()
+    finally:
+        mutual.lab.relay("hubo", delay_ms=0, jitter_ms=0, loss=0.0)
+    t0, t1 = result.get("t_start", 0), result.get("t_end", 0)
+    sent = {r["seq"] for r in mutual.recorded("server") if r["k"] == "cmd" and t0 + 0.5 <= r["t"] <= t1 - 0.5}
+    crossed = {r["seq"] for r in mutual.recorded("hubo") if r["k"] == "cmd" and t0 <= r["t"] <= t1 + 1.0}
+    states = [r for r in mutual.recorded("hubo") if r["k"] == "state" and t0 <= r["t"] <= t1]
+    followed = {s["cseq"] for s in states}
+    numbers = {"end": result.get("end"), "sent": len(sent), "arrival_ratio": len(sent & crossed) / max(len(sent), 1),
+               "followed_ratio_lower_bound": len(sent & followed) / max(len(sent), 1),
+               "held_share": sum(s["held"] for s in states) / max(len(states), 1), "max_step_over_limit": max_step_ratio(states)}
+    report("delay-5ms-loss-1pct-robot", numbers)
+    assert _completed(result), result
+    assert numbers["arrival_ratio"] >= 0.99
+    assert numbers["max_step_over_limit"] <= 1.05
+
+
+def _outage(rig: FaultRig, host: str, seconds: float, name: str) -> dict:
+    after = rig.begin_trial()
+    assert rig.wait_event("trial.started", time.monotonic() - 5, 30) is not None
+    time.sleep(1.5)
+    t_down = rig.lab.relay(host, down=True)
+    time.sleep(seconds)
+    t_up = rig.lab.relay(host, down=False)
+    result = rig.trial_result(after)
+    time.sleep(1.0)
+    numbers = outage_numbers(rig.recorded("hubo"), rig.recorded("server"), t_down, t_up)
+    numbers["end"] = result.get("end")
+    report(name, numbers)
+    return numbers
+
+
+def _assert_outage(numbers: dict) -> None:
+    assert numbers["held_at_all"], numbers
+    assert numbers["hold_after_last_command_s"] is not None and numbers["hold_after_last_command_s"] <= HOLD_WITHIN_S, numbers
+    assert numbers["following_again_after_s"] is not None and numbers["following_again_after_s"] <= FOLLOW_AGAIN_WITHIN_S, numbers
+    assert numbers["oldest_command_followed_s"] is not None and numbers["oldest_command_followed_s"] <= OLDEST_FOLLOWED_S, numbers
+    assert numbers["max_step_over_limit"] <= 1.05, numbers
+
+
+@pytest.mark.timeout(150)
+def test_the_robot_link_down_2_s_mid_trial(mutual):
+    _assert_outage(_outage(mutual, "hubo", 2.0, "robot-link-down-2s"))
+
+
+@pytest.mark.timeout(150)
+def test_the_solver_link_down_5_s_mid_trial(mutual):
+    _assert_outage(_outage(mutual, "solver", 5.0, "solver-link-down-5s"))
+
+
+def _first_alarm(rig: FaultRig, since: float, about: str) -> float | None:
+    times = [r["t"] for where in ("server", "hubo") for r in rig.recorded(where)
+             if r["k"] == "event" and r["t"] >= since and r["level"] in ("warning", "error")
+             and (r["kind"] in ("trial.interrupted", "solver.hold", "hubo.hold") or r["detail"].get("role") == about)]
+    return min(times) - since if times else None
+
+
+@pytest.mark.timeout(200)
+@pytest.mark.parametrize("host", ["solver", "hubo", "mocap", "server"])
+@pytest.mark.parametrize("how", ["kill-9", "sigstop-2s"])
+def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(mutual, host, how):
+    others = {h: p.popen.pid for h, p in mutual.procs.items() if h != host}
+    after = mutual.begin_trial()
+    assert mutual.wait_event("trial.started", time.monotonic() - 5, 40) is not None
+    time.sleep(1.0)
+    proc = mutual.procs[host]
+    if how == "kill-9":
+        t_fault = proc.signal(signal.SIGKILL)
+        proc.popen.wait(10)
+        time.sleep(2.0)
+    else:
+        t_fault = proc.signal(signal.SIGSTOP)
+        time.sleep(2.0)
+        proc.signal(signal.SIGCONT)
+    time.sleep(0.5)
+    alarm = _first_alarm(mutual, t_fault, host)
+    states = [r for r in mutual.recorded("hubo") if r["k"] == "state" and r["t"] >= t_fault - 1.0]
+    held = next((s for s in states if s["t"] >= t_fault and s["held"]), None)
+    if how == "kill-9":
+        mutual.spawn(host).wait_ready(120)
+        if host == "server":
+            after = 0
+    result_interrupted = mutual.trial_result(after, 60) if host != "server" else None
+    rejoin = mutual.trial()  # the next trial completes with the process back (restarted after kill -9)
+    numbers = {"alarm_after_s": alarm, "held_after_s": None if held is None else held["t"] - t_fault,
+               "interrupted_trial": result_interrupted and result_interrupted.get("end"), "next_trial": rejoin.get("end"),
+               "max_step_over_limit": max_step_ratio([s for s in states if s["t"] <= t_fault + 3.0])}
+    report(f"{how}-{host}", numbers)
+    assert all(mutual.procs[h].popen.pid == pid and mutual.procs[h].popen.poll() is None for h, pid in others.items()), \
+        "another process had to restart"
+    assert alarm is not None and alarm <= (ALARM_WITHIN_S if how == "kill-9" else 1.0 + ALARM_WITHIN_S), numbers
+    if host != "hubo":
+        assert held is not None, numbers
+    assert numbers["max_step_over_limit"] <= 1.05, numbers
+    assert _completed(rejoin), rejoin
+
+
+@pytest.mark.timeout(200)
+def test_a_peer_without_credentials_cannot_move_the_arm_of_an_access_controlled_rig(lab):
+    from bus.credentials import write_credentials
+
+    creds = lab.workdir / "creds"
+    if not creds.exists():
+        write_credentials(creds, rig_name="netns", auth="tls")
+    rig = FaultRig(lab, lab.workdir, "mutual", security={"auth": "tls", "credentials_dir": str(creds)})
+    rig.obs_files = {k: v.with_name(v.stem + "-tls.jsonl") for k, v in rig.obs_files.items()}
+    rig.start()
+    try:
+        after = rig.begin_trial()
+        assert rig.wait_event("trial.started", time.monotonic() - 5, 40) is not None
+        here = Path(__file__).parent
+        targets = [a for peer in ("hubo", "solver") for a in ("--connect", lab.via("router", peer))]
+        anonymous = lab.spawn("router", "intruder-anonymous", [sys.executable, str(here / "intruder.py"), *targets, "--seconds", "3"])
+        tool = lab.spawn("router", "intruder-tool", [sys.executable, str(here / "intruder.py"), *targets, "--seconds", "3",
+                                                   "--rig-config", str(rig.rig_file), "--role", "tool"])
+        for p in (anonymous, tool):
+            assert p.wait_line(lambda l: l.startswith("done"), 40) is not None, p.lines
+        result = rig.trial_result(after)
+        states = [r for r in rig.recorded("hubo") if r["k"] == "state"]
+        events = [r for r in rig.recorded("hubo") if r["k"] == "event"]
+        numbers = {"end": result.get("end"), "max_command_seq_followed": max(s["cseq"] for s in states),
+                   "estops": sum(e["kind"] == "hubo.estop" for e in events)}
+        report("access-control-intruders", numbers)
+        assert numbers["max_command_seq_followed"] < 770_000 and numbers["estops"] == 0, numbers
+        assert _completed(result), result
+    finally:
+        rig.stop()
