@@ -16,6 +16,7 @@ import threading
 import time
 
 from bus import RigKeys, load_rig_config
+from bus.liveliness import LivelinessMonitor
 from bus.rig_config import with_overrides
 from bus.zenoh_transport import ZenohTransport
 from sdc.demo_driver import DemoDriver
@@ -25,7 +26,10 @@ from studies import load_study
 ENDS = {"trial.completed", "trial.stopped", "trial.interrupted"}
 
 
-def run_trial(driver: DemoDriver, task: str, condition: str, trial: int, seed: int, stop, limit_s: float = 40.0) -> dict:
+REQUIRED = (("solver", "main"), ("hubo", "arm"), ("mocap", "hand"))
+
+
+def run_trial(driver: DemoDriver, monitor, task: str, condition: str, trial: int, seed: int, stop, limit_s: float = 40.0) -> dict:
     """Reset (retried until done, 30 s), start, wait for the trial's end (``sdc demo --headless``'s steps; it
     also ends on ``trial.interrupted``, which DemoDriver.run_trial does not wait for)."""
     deadline = time.monotonic() + 30.0
@@ -39,11 +43,16 @@ def run_trial(driver: DemoDriver, task: str, condition: str, trial: int, seed: i
         time.sleep(0.3)
     t0 = time.monotonic()
     driver._send(action="start", task=task, trial=trial, condition=condition, parameters={"seed": float(seed)})
-    done = driver._wait(ENDS | {"control.rejected"}, limit_s, stop)
+    done, lost = None, []
+    while time.monotonic() < t0 + limit_s and done is None:
+        done = driver._wait(ENDS | {"control.rejected"}, 0.1, stop)
+        lost = [f"{r}/{n}" for r, n in REQUIRED if (r, n) not in monitor.alive]
+        if lost:  # the console's server ends the trial as soon as a rig process it needs is lost
+            break
     if done is None or done.kind != "trial.completed":
         driver._send(action="stop")
-    return {"end": done.kind if done else "timeout", "t_start": t0, "t_end": time.monotonic(),
-            "message": done.message if done else ""}
+    end = done.kind if done else (f"lost {', '.join(lost)}" if lost else "timeout")
+    return {"end": end, "t_start": t0, "t_end": time.monotonic(), "message": done.message if done else ""}
 
 
 def main() -> None:
@@ -58,12 +67,13 @@ def main() -> None:
     with ZenohTransport.from_rig(rig, role="server") as bus:
         driver = DemoDriver(bus, keys, load_study(), print_fn=lambda *a: None)
         driver.wait_for_rig(60)
+        monitor = LivelinessMonitor(bus, keys)
         print("ready", flush=True)
         for line in sys.stdin:
             words = line.split()
             if words[:1] == ["trial"]:
                 task, condition, trial, seed = words[1], words[2], int(words[3]), int(words[4])
-                print(json.dumps(run_trial(driver, task, condition, trial, seed, stop)), flush=True)
+                print(json.dumps(run_trial(driver, monitor, task, condition, trial, seed, stop)), flush=True)
         driver.close()
 
 

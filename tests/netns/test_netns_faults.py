@@ -57,10 +57,12 @@ def _completed(result: dict) -> bool:
 
 
 @pytest.mark.timeout(200)
-@pytest.mark.parametrize("topology", ["mutual", "router", "client"])
+@pytest.mark.parametrize("topology", ["router", "client", "mutual"])  # the others first: one rig at a time
 def test_a_trial_across_the_hosts_in_each_documented_topology(lab, topology, request):
-    rig = request.getfixturevalue("mutual") if topology == "mutual" else FaultRig(lab, lab.workdir, topology).start()
+    rig = request.getfixturevalue("mutual") if topology == "mutual" else FaultRig(lab, lab.workdir, topology)
     try:
+        if topology != "mutual":
+            rig.start()
         result = rig.trial()
         events = [r for r in rig.recorded("server") if r["k"] == "event" and result.get("t_start", 0) <= r["t"] <= result.get("t_end", 0) + 0.5]
         states = [r for r in rig.recorded("hubo") if r["k"] == "state" and result.get("t_start", 0) <= r["t"] <= result.get("t_end", 0)]
@@ -108,6 +110,12 @@ def _outage(rig: FaultRig, host: str, seconds: float, name: str) -> dict:
     time.sleep(1.0)
     numbers = outage_numbers(rig.recorded("hubo"), rig.recorded("server"), t_down, t_up)
     numbers["end"] = result.get("end")
+    if numbers["following_again_after_s"] is None:
+        # the trial ended during the outage: how soon a lab gets the arm moving again with the next trial
+        nxt = rig.trial()
+        again = outage_numbers(rig.recorded("hubo"), rig.recorded("server"), t_down, t_up)
+        numbers.update(next_trial=nxt.get("end"), following_again_with_the_next_trial_s=again["following_again_after_s"],
+                       oldest_command_followed_with_the_next_trial_s=again["oldest_command_followed_s"])
     report(name, numbers)
     return numbers
 
@@ -160,9 +168,7 @@ def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(
     held = next((s for s in states if s["t"] >= t_fault and s["held"]), None)
     if how == "kill-9":
         mutual.spawn(host).wait_ready(120)
-        if host == "server":
-            after = 0
-    result_interrupted = mutual.trial_result(after, 60) if host != "server" else None
+    result_interrupted = None if (how, host) == ("kill-9", "server") else mutual.trial_result(after, 60)
     rejoin = mutual.trial()  # the next trial completes with the process back (restarted after kill -9)
     numbers = {"alarm_after_s": alarm, "held_after_s": None if held is None else held["t"] - t_fault,
                "interrupted_trial": result_interrupted and result_interrupted.get("end"), "next_trial": rejoin.get("end"),
@@ -178,16 +184,18 @@ def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(
 
 
 @pytest.mark.timeout(200)
-def test_a_peer_without_credentials_cannot_move_the_arm_of_an_access_controlled_rig(lab):
+def test_a_peer_without_credentials_cannot_move_the_arm_of_an_access_controlled_rig(lab, mutual):
     from bus.credentials import write_credentials
+
+    mutual.stop()  # its own rig on the same addresses
 
     creds = lab.workdir / "creds"
     if not creds.exists():
         write_credentials(creds, rig_name="netns", auth="tls")
     rig = FaultRig(lab, lab.workdir, "mutual", security={"auth": "tls", "credentials_dir": str(creds)})
     rig.obs_files = {k: v.with_name(v.stem + "-tls.jsonl") for k, v in rig.obs_files.items()}
-    rig.start()
     try:
+        rig.start()
         after = rig.begin_trial()
         assert rig.wait_event("trial.started", time.monotonic() - 5, 40) is not None
         here = Path(__file__).parent
