@@ -57,7 +57,13 @@ def _completed(result: dict) -> bool:
 
 
 @pytest.mark.timeout(200)
-@pytest.mark.parametrize("topology", ["router", "client", "mutual"])  # the others first: one rig at a time
+ROUTER_CARRIES_NOTHING = pytest.mark.xfail(strict=True, reason=(
+    "issue 11 item 4, still at the last rebase: peers that --listen and --connect only to `sdc router` but cannot "
+    "reach each other directly (separate subnets, as here) get no data through the router: the server's "
+    "observer sees only the router's and the driver's liveliness, never the solver's"))
+
+
+@pytest.mark.parametrize("topology", [pytest.param("router", marks=ROUTER_CARRIES_NOTHING), "client", "mutual"])  # one rig at a time
 def test_a_trial_across_the_hosts_in_each_documented_topology(lab, topology, request):
     rig = request.getfixturevalue("mutual") if topology == "mutual" else FaultRig(lab, lab.workdir, topology)
     try:
@@ -134,6 +140,10 @@ def test_the_robot_link_down_2_s_mid_trial(mutual):
 
 
 @pytest.mark.timeout(150)
+@pytest.mark.xfail(strict=True, reason=(
+    "the solver, cut off for 5 s, loses every peer including the trial's supervisor (liveliness lease 1 s) and "
+    "by design (main: a lost supervisor leaves it silent until a reset) commands nothing once the link is back: "
+    "the arm follows again only through the next reset and trial (measured 1.2 s after the link's return)"))
 def test_the_solver_link_down_5_s_mid_trial(mutual):
     _assert_outage(_outage(mutual, "solver", 5.0, "solver-link-down-5s"))
 
@@ -146,8 +156,15 @@ def _first_alarm(rig: FaultRig, since: float, about: str) -> float | None:
 
 
 @pytest.mark.timeout(200)
-@pytest.mark.parametrize("host", ["solver", "hubo", "mocap", "server"])
-@pytest.mark.parametrize("how", ["kill-9", "sigstop-2s"])
+NOTICED_AT_THE_LEASE = pytest.mark.xfail(strict=True, reason=(
+    "a stopped (SIGSTOP) process is noticed only when its liveliness lease (1 s) expires; nothing watches its "
+    "stream or heartbeat faster, so the first alarm comes after ~0.9-1.0 s, not 0.2 s"))
+FAULTS = [("kill-9", h) for h in ("solver", "hubo", "mocap", "server")] + [
+    ("sigstop-2s", "solver"), pytest.param("sigstop-2s", "hubo", marks=NOTICED_AT_THE_LEASE),
+    ("sigstop-2s", "mocap"), pytest.param("sigstop-2s", "server", marks=NOTICED_AT_THE_LEASE)]
+
+
+@pytest.mark.parametrize("how, host", FAULTS)
 def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(mutual, host, how):
     others = {h: p.popen.pid for h, p in mutual.procs.items() if h != host}
     after = mutual.begin_trial()
@@ -176,7 +193,7 @@ def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(
     report(f"{how}-{host}", numbers)
     assert all(mutual.procs[h].popen.pid == pid and mutual.procs[h].popen.poll() is None for h, pid in others.items()), \
         "another process had to restart"
-    assert alarm is not None and alarm <= (ALARM_WITHIN_S if how == "kill-9" else 1.0 + ALARM_WITHIN_S), numbers
+    assert alarm is not None and alarm <= ALARM_WITHIN_S, numbers
     if host != "hubo":
         assert held is not None, numbers
     assert numbers["max_step_over_limit"] <= 1.05, numbers
