@@ -29,18 +29,25 @@ ENDS = {"trial.completed", "trial.stopped", "trial.interrupted"}
 REQUIRED = (("solver", "main"), ("hubo", "arm"), ("mocap", "hand"))
 
 
-def run_trial(driver: DemoDriver, monitor, task: str, condition: str, trial: int, seed: int, stop, limit_s: float = 40.0) -> dict:
-    """Reset (retried until done, 30 s), start, wait for the trial's end (``sdc demo --headless``'s steps; it
-    also ends on ``trial.interrupted``, which DemoDriver.run_trial does not wait for)."""
-    deadline = time.monotonic() + 30.0
+def reset(driver: DemoDriver, task: str, stop, limit_s: float = 30.0) -> dict:
+    """Move the arm to the task's start (the solver moves it on hand samples: the whole rig takes part)."""
+    deadline = time.monotonic() + limit_s
     while True:
         driver._send(action="reset", task=task)
         got = driver._wait({"robot.reset_done", "control.rejected"}, 5.0, stop)
         if got is not None and got.kind == "robot.reset_done":
-            break
+            return {"end": got.kind}
         if time.monotonic() > deadline:
             return {"end": "no reset", "reason": got.message if got else "timeout"}
         time.sleep(0.3)
+
+
+def run_trial(driver: DemoDriver, monitor, task: str, condition: str, trial: int, seed: int, stop, limit_s: float = 40.0) -> dict:
+    """Reset (retried until done, 30 s), start, wait for the trial's end (``sdc demo --headless``'s steps; it
+    also ends on ``trial.interrupted``, which DemoDriver.run_trial does not wait for)."""
+    done = reset(driver, task, stop)
+    if done["end"] != "robot.reset_done":
+        return done
     t0 = time.monotonic()
     driver._send(action="start", task=task, trial=trial, condition=condition, parameters={"seed": float(seed)})
     done, lost = None, []
@@ -66,11 +73,14 @@ def main() -> None:
     stop = threading.Event()
     with ZenohTransport.from_rig(rig, role="server") as bus:
         driver = DemoDriver(bus, keys, load_study(), print_fn=lambda *a: None)
-        driver.wait_for_rig(60)
+        driver.wait_for_rig(30)
         monitor = LivelinessMonitor(bus, keys)
         print("ready", flush=True)
         for line in sys.stdin:
             words = line.split()
+            if words[:1] == ["reset"]:
+                t0 = time.monotonic()
+                print(json.dumps({**reset(driver, words[1], stop), "t_start": t0, "t_end": time.monotonic()}), flush=True)
             if words[:1] == ["trial"]:
                 task, condition, trial, seed = words[1], words[2], int(words[3]), int(words[4])
                 print(json.dumps(run_trial(driver, monitor, task, condition, trial, seed, stop)), flush=True)

@@ -117,6 +117,13 @@ class FaultRig:
         assert line is not None, "the driver reported no trial end:\n" + "\n".join(self.procs["server"].lines[-10:])
         return json.loads(line)
 
+    def reset(self, task: str = "toy_on_peg") -> dict:
+        """Reset the arm through the whole rig (hand samples -> solver -> Hubo bridge); the driver's result."""
+        driver = self.procs["server"]
+        n = len(driver.lines)
+        driver.send(f"reset {task}")
+        return self.trial_result(n, 60)
+
     def trial(self, **kw) -> dict:
         return self.trial_result(self.begin_trial(**kw))
 

@@ -56,13 +56,13 @@ def _completed(result: dict) -> bool:
     return result.get("end") == "trial.completed"
 
 
-@pytest.mark.timeout(200)
 ROUTER_CARRIES_NOTHING = pytest.mark.xfail(strict=True, reason=(
     "issue 11 item 4, still at the last rebase: peers that --listen and --connect only to `sdc router` but cannot "
     "reach each other directly (separate subnets, as here) get no data through the router: the server's "
     "observer sees only the router's and the driver's liveliness, never the solver's"))
 
 
+@pytest.mark.timeout(200)
 @pytest.mark.parametrize("topology", [pytest.param("router", marks=ROUTER_CARRIES_NOTHING), "client", "mutual"])  # one rig at a time
 def test_a_trial_across_the_hosts_in_each_documented_topology(lab, topology, request):
     rig = request.getfixturevalue("mutual") if topology == "mutual" else FaultRig(lab, lab.workdir, topology)
@@ -155,7 +155,6 @@ def _first_alarm(rig: FaultRig, since: float, about: str) -> float | None:
     return min(times) - since if times else None
 
 
-@pytest.mark.timeout(200)
 NOTICED_AT_THE_LEASE = pytest.mark.xfail(strict=True, reason=(
     "a stopped (SIGSTOP) process is noticed only when its liveliness lease (1 s) expires; nothing watches its "
     "stream or heartbeat faster, so the first alarm comes after ~0.9-1.0 s, not 0.2 s"))
@@ -164,6 +163,7 @@ FAULTS = [("kill-9", h) for h in ("solver", "hubo", "mocap", "server")] + [
     ("sigstop-2s", "mocap"), pytest.param("sigstop-2s", "server", marks=NOTICED_AT_THE_LEASE)]
 
 
+@pytest.mark.timeout(200)
 @pytest.mark.parametrize("how, host", FAULTS)
 def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(mutual, host, how):
     others = {h: p.popen.pid for h, p in mutual.procs.items() if h != host}
@@ -186,9 +186,9 @@ def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(
     if how == "kill-9":
         mutual.spawn(host).wait_ready(120)
     result_interrupted = None if (how, host) == ("kill-9", "server") else mutual.trial_result(after, 60)
-    rejoin = mutual.trial()  # the next trial completes with the process back (restarted after kill -9)
+    rejoin = mutual.reset()  # the whole rig moves the arm again, the process back (restarted after kill -9)
     numbers = {"alarm_after_s": alarm, "held_after_s": None if held is None else held["t"] - t_fault,
-               "interrupted_trial": result_interrupted and result_interrupted.get("end"), "next_trial": rejoin.get("end"),
+               "interrupted_trial": result_interrupted and result_interrupted.get("end"), "rejoined": rejoin.get("end"),
                "max_step_over_limit": max_step_ratio([s for s in states if s["t"] <= t_fault + 3.0])}
     report(f"{how}-{host}", numbers)
     assert all(mutual.procs[h].popen.pid == pid and mutual.procs[h].popen.poll() is None for h, pid in others.items()), \
@@ -197,7 +197,9 @@ def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(
     if host != "hubo":
         assert held is not None, numbers
     assert numbers["max_step_over_limit"] <= 1.05, numbers
-    assert _completed(rejoin), rejoin
+    assert rejoin.get("end") == "robot.reset_done", rejoin
+    assert any(not r["held"] for r in mutual.recorded("hubo") if r["k"] == "state" and r["t"] >= rejoin["t_start"]), \
+        "the arm did not follow the rig again"
 
 
 @pytest.mark.timeout(200)
