@@ -51,7 +51,9 @@ ROLE_PUBLISHES: dict[str, tuple[str, ...]] = {
 }
 """Key suffixes (under ``sdc/<rig>/``) each role may put (``tool``: read-only tools, only clock pings).
 The simulated participant (``mocap.backend: synthetic``) also presses the gripper button on
-``trial/control``: granted to ``mocap`` only on such a rig."""
+``trial/control``: granted to ``mocap`` only on such a rig. Every process builds the list from its own
+rig file, and the receiver's list decides: the rig file on every host must say ``synthetic`` (a
+``--backend synthetic`` flag on the mocap host alone leaves the others refusing its button presses)."""
 
 READ_MESSAGES = ["declare_subscriber", "declare_liveliness_subscriber", "liveliness_query", "query", "reply", "declare_queryable"]
 PUT_MESSAGES = ["put", "delete"]

@@ -42,7 +42,10 @@ class FaultRig:
         self.lab = lab
         self.workdir = workdir
         self.topology = topology
-        data = {"name": "netns", "zenoh": {"port": PORT, "mode": "client" if topology == "client" else "peer"}}
+        # mocap.backend in the file every host reads: the access-control list lets the simulated participant
+        # press the gripper button (trial/control) only on a rig whose file says synthetic
+        data = {"name": "netns", "zenoh": {"port": PORT, "mode": "client" if topology == "client" else "peer"},
+                "mocap": {"backend": "synthetic"}}
         if security:
             data["security"] = security
         self.rig_file = workdir / f"rig-{topology}.yaml"
