@@ -1,12 +1,12 @@
-"""The section 5.4 measure at its edges: clipping, the refused inputs, the defaults (kills mutants of
-server/summary.py that the worked examples let survive; scripts/mutation_check.py, run on the summary
-module as of issue 16, before issue 13's outcome rework)."""
+"""The section 5.4 measure at its edges: clipping, the refused inputs, the defaults. Written to kill the
+mutants of ``performance`` that the worked examples let survive (scripts/mutation_check.py, run on
+server/summary.py before issue 13 moved the measure, unchanged, into server/scoring.py)."""
 
 from __future__ import annotations
 
 import pytest
 
-from server import measure_time, performance
+from server import performance, score_trial
 
 
 def test_time_is_clipped_to_0_and_t_max_and_segments_to_0_and_s_max():
@@ -40,9 +40,13 @@ def test_the_defaults_are_no_segments_of_one_and_no_hits_of_twenty():
     assert performance("edge_hits", 60.0, 120.0, edge_hits=10) == 0.25
 
 
-def test_measure_time_is_clipped_to_t_max_and_falls_back_to_elapsed():
-    assert measure_time("completed", "segments", 130.0, 125.0, 3, 3, 120.0) == 120.0
-    assert measure_time("completed", "segments", 50.0, None, 3, 3, 120.0) == 50.0  # no finish time: elapsed
-    assert measure_time("completed", "segments", None, None, 3, 3, 120.0) == 0.0
-    assert measure_time("completed", "segments", 130.0, None, 1, 3, 120.0) == 120.0
-    assert measure_time("completed", "edge_hits", 50.0, 40.0, 1, 1, 120.0) == 40.0  # laps done: their time
+def test_the_scored_t_is_clipped_to_t_max_and_falls_back_to_elapsed_then_t_max():
+    def t(**kw):
+        args = {"state": "completed", "kind": "trial", "proficiency": "segments", "elapsed_s": 50.0, "finish_s": None,
+                "segments": 3, "segments_total": 3, "edge_hits": 0, "e_max": 20, "t_max_s": 120.0, **kw}
+        return score_trial(**args).t_s
+    assert t(elapsed_s=130.0, finish_s=125.0) == 120.0
+    assert t(finish_s=40.0) == 40.0  # the last segment's time
+    assert t() == 50.0  # no finish time: the elapsed time
+    assert t(elapsed_s=None) == 120.0
+    assert t(finish_s=-1.0) == 0.0
