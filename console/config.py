@@ -33,6 +33,8 @@ class ConsoleConfig:
     """Rate of the panels' text refresh (clock, health, trial list) (Hz)."""
     shadows: bool = True
     """Cast shadows in the 3D scene (off: much cheaper in a browser without a GPU, e.g. software WebGL)."""
+    foxglove_port: int | None = None
+    """Port of a live Foxglove WebSocket server (the scene of :mod:`console.foxglove_live`); None: none."""
     reset_timeout_s: float = 20.0
     """Longest wait (s) for the solver's ``robot.reset_done`` before a trial's countdown begins."""
 
@@ -43,6 +45,8 @@ class ConsoleConfig:
             raise ConsoleError(f"participant port must be 0 (off) or 1..65535; got {self.participant_port!r}")
         if self.participant_view_port == self.port:
             raise ConsoleError(f"the participant view needs its own port; both are {self.port}")
+        if self.foxglove_port is not None and not (isinstance(self.foxglove_port, int) and 0 <= self.foxglove_port <= 65535):
+            raise ConsoleError(f"Foxglove port must be 1..65535 (0: a free one); got {self.foxglove_port!r}")
         if self.speech not in SPEECH_MODES:
             raise ConsoleError(f"speech mode {self.speech!r} is unknown; known: {', '.join(SPEECH_MODES)}")
         for name in ("scene_rate_hz", "panel_rate_hz"):

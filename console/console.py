@@ -67,6 +67,11 @@ class Console:
                 if self.participant_view.port != config.participant_view_port:
                     raise ConsoleError(f"port {config.participant_view_port} (participant view) is in use; "
                                        "pick another with --port (the participant view uses port + 1)")
+            self.foxglove = None
+            if config.foxglove_port is not None:
+                from console.foxglove_live import FoxgloveLive  # foxglove-sdk only when asked for
+
+                self.foxglove = FoxgloveLive(config.host, config.foxglove_port)
             self.speaker = Speaker(config.speech, browser_clients=self._speech_clients)
             if self.participant_view is not None:
                 self.participant_view.set_speech_hint(self.speaker.mode == "browser")
@@ -223,6 +228,8 @@ class Console:
                 robot = link.robot
                 if self.robot_view.update(robot.q, robot.gripper):
                     self.scene_stats.record()
+                    if self.foxglove is not None:
+                        self.foxglove.robot(robot)
                 self.task_scene.update(robot.q, robot.gripper)
                 if robot.hold_reason == HoldReason.ESTOP and not self.ctx.estop_latched:
                     with self.ctx.lock:
@@ -235,6 +242,8 @@ class Console:
             age = None if link is None else link.stats["solver/state"].age_s()
             running = active is not None and active.state == TrialState.RUNNING
             if solver is not None and age is not None and age < SOLVER_STALE_S:
+                if solver.seq != self.solver_view.last_seq and self.foxglove is not None:
+                    self.foxglove.solver(solver)
                 if solver.seq != self.solver_view.last_seq:
                     self.plots.series.push(solver.t_ns / 1e9, solver, None if active is None else
                                            assist_parameter(active.controller, active.parameters))
@@ -242,6 +251,9 @@ class Console:
             elif not running or age is None or age > SOLVER_QUIET_S:
                 self.solver_view.dim()  # the last trial's curves stay, dimmed, until the next one
             self.plots.redraw(time.monotonic())
+            if self.foxglove is not None:
+                self.foxglove.show_task(self.session.study, self.task_scene.task)
+                self.foxglove.tick()
 
     def _step_replay(self) -> None:
         """One scene frame of the loaded replay at its current time."""
@@ -387,6 +399,8 @@ class Console:
             speaker.close()
         if self.participant_view is not None:
             self.participant_view.close()
+        if getattr(self, "foxglove", None) is not None:
+            self.foxglove.close()
         self.server.stop()
 
 

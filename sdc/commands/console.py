@@ -17,6 +17,8 @@ def add_console_arguments(parser, *, data_default: str) -> None:
                        help=f"session directory, resumed if it holds a session (default {data_default})")
     group.add_argument("--speech", default="auto", choices=("auto", "espeak", "browser", "off"),
                        help="countdown speech (default auto: espeak-ng if installed, else the browser)")
+    group.add_argument("--foxglove-port", type=int, default=None, metavar="PORT",
+                       help="also serve the live scene to Foxglove (WebSocket, ws://HOST:PORT; off by default)")
     group.add_argument("--no-shadows", action="store_true",
                        help="no shadows in the 3D scene (much faster in a browser without a GPU)")
     group.add_argument("--session-seed", type=int, default=None, metavar="N",
@@ -33,7 +35,7 @@ def console_config(args):
     from console import ConsoleConfig, exposure_warning
 
     config = ConsoleConfig(host=args.host, port=args.port, participant_port=args.participant_port, speech=args.speech,
-                           shadows=not args.no_shadows)
+                           shadows=not args.no_shadows, foxglove_port=args.foxglove_port)
     warning = exposure_warning(config)
     if warning:
         print(warning, file=sys.stderr, flush=True)
