@@ -207,20 +207,36 @@ class _ZSubscription(_Handle, Subscription):
 
 
 class _ZWatch(_Handle, Subscription):
-    """A liveliness watch: remembers the keys it reported alive, to report them gone across a rebuild."""
+    """A liveliness watch that stays true across a rebuild: the new session's history re-reports the
+    live tokens (not reported twice); those it does not re-report within ``grace_s`` are reported gone."""
 
     def __init__(self, transport, declare_with, on_change) -> None:
         self.alive: set[str] = set()
+        self._unconfirmed: set[str] = set()
         self._on_change = on_change
+        self._guard = threading.Lock()
         super().__init__(transport, declare_with(self._changed))
 
     def _changed(self, key: str, alive: bool) -> None:
-        (self.alive.add if alive else self.alive.discard)(key)
+        with self._guard:
+            self._unconfirmed.discard(key)
+            if alive == (key in self.alive):
+                return  # a token re-reported by a rebuilt session's history, or gone twice
+            (self.alive.add if alive else self.alive.discard)(key)
         safe_call(self._on_change, key, alive)
 
-    def forget_all(self) -> None:
-        """Report every key gone (a rebuilt session's watch reports the live ones again, from history)."""
-        for key in sorted(self.alive):
+    def expect_history(self, grace_s: float) -> None:
+        """A rebuild: every key alive now must be re-reported within ``grace_s`` (s) or is reported gone."""
+        with self._guard:
+            self._unconfirmed = set(self.alive)
+        timer = threading.Timer(grace_s, self._expire)
+        timer.daemon = True
+        timer.start()
+
+    def _expire(self) -> None:
+        with self._guard:
+            gone, self._unconfirmed = self._unconfirmed, set()
+        for key in sorted(gone):
             self._changed(key, False)
 
 
@@ -345,8 +361,9 @@ class ZenohTransport(Transport):
       publisher, token and watch declared again) when a transport to a peer id it had lost comes back
       (the side that reconnected cannot know whether the other kept its stale face) and when a
       misrouted sample is seen. The peer then meets a new id: fresh faces on both sides.
-      ``rebuilds`` counts them. Liveliness watches report every token gone and the live ones again,
-      so a rebuild reads as the peers lost and found (a trial in progress is interrupted).
+      ``rebuilds`` counts them. A liveliness watch reports gone only the tokens the new session does
+      not see again within a lease; other processes see this one's tokens go and come back (a trial
+      that needs this process is interrupted).
     """
 
     def __init__(
@@ -458,7 +475,7 @@ class ZenohTransport(Transport):
                     self.session = self._open()
                     for handle in handles:
                         if isinstance(handle, _ZWatch):
-                            handle.forget_all()
+                            handle.expect_history(self._liveliness.lease_s)
                     for handle in handles:
                         handle._redeclare(self.session)
                 self.rebuilds += 1
@@ -507,7 +524,7 @@ class ZenohTransport(Transport):
         return _ZWatch(self, declare_with, on_change)
 
     def close(self) -> None:
-        with self._lock:
+        with self._rebuild_lock, self._lock:  # a rebuild in progress finishes first (its new session is closed here)
             if self._closed:
                 return
             self._closed = True

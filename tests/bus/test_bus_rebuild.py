@@ -1,0 +1,60 @@
+"""The Zenoh transport's defences against stale key mappings after a reconnect (issue 11): a sample
+whose key tag does not match the key it arrived on is dropped and counted, and a rebuilt session
+(new Zenoh id, everything declared again) keeps its subscriptions, publishers and liveliness watches
+working without reporting live peers gone."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from bus.rig_config import LivelinessSettings, ZenohSettings
+from bus.zenoh_transport import ZenohTransport, key_tag
+from helpers import Recorder, free_port, wait_until
+
+pytestmark = pytest.mark.integration
+
+
+@pytest.fixture
+def pair():
+    pa, pb = free_port(), free_port()
+    a = ZenohTransport(ZenohSettings(listen=[f"tcp/127.0.0.1:{pa}"], connect=[f"tcp/127.0.0.1:{pb}"], gossip=False), LivelinessSettings())
+    b = ZenohTransport(ZenohSettings(listen=[f"tcp/127.0.0.1:{pb}"], connect=[f"tcp/127.0.0.1:{pa}"], gossip=False), LivelinessSettings())
+    yield a, b
+    a.close()
+    b.close()
+
+
+def test_a_sample_tagged_for_another_key_is_dropped_and_counted(pair):
+    a, b = pair
+    got = Recorder()
+    b.subscribe("sdc/t/events", got)
+    pub = a.declare_publisher("sdc/t/events", reliable=True)
+    assert wait_until(lambda: (pub.put(b"ok"), bool(got.snapshot()))[1], 10.0)
+    n = len(got.snapshot())
+    # what a stale mapping does: a payload published on robot/command handed over as events
+    a.session.put("sdc/t/events", b"not an event", attachment=key_tag("sdc/t/robot/command"))
+    assert wait_until(lambda: b.misrouted == 1, 3.0)
+    time.sleep(0.1)
+    assert all(payload != b"not an event" for _, payload in got.snapshot()[n:]), "a misrouted sample reached the callback"
+
+
+def test_a_rebuilt_session_keeps_its_declarations_and_reports_no_live_peer_gone(pair):
+    a, b = pair
+    token = a.declare_liveliness("sdc/t/alive/hubo/arm")
+    changes, got = Recorder(), Recorder()
+    b.watch_liveliness("sdc/t/alive/**", changes)
+    b.subscribe("sdc/t/robot/state", got)
+    pub = a.declare_publisher("sdc/t/robot/state", reliable=False)
+    assert wait_until(lambda: ("sdc/t/alive/hubo/arm", True) in changes.snapshot(), 10.0)
+    assert wait_until(lambda: (pub.put(b"1"), bool(got.snapshot()))[1], 10.0)
+    zid = b.zid
+    b.rebuild("test")
+    assert b.zid != zid and b.rebuilds == 1
+    n = len(got.snapshot())
+    assert wait_until(lambda: (pub.put(b"2"), len(got.snapshot()) > n)[1], 10.0), "the subscription did not survive the rebuild"
+    time.sleep(LivelinessSettings().lease_s + 0.3)  # past the grace in which history re-reports the live tokens
+    assert changes.snapshot() == [("sdc/t/alive/hubo/arm", True)], "a live token was reported gone across the rebuild"
+    token.close()
+    assert wait_until(lambda: ("sdc/t/alive/hubo/arm", False) in changes.snapshot(), 5.0)
