@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 
 from server import performance, score_trial
+from server.scoring import check_rule
 
 
 def test_time_is_clipped_to_0_and_t_max_and_segments_to_0_and_s_max():
@@ -50,3 +51,19 @@ def test_the_scored_t_is_clipped_to_t_max_and_falls_back_to_elapsed_then_t_max()
     assert t() == 50.0  # no finish time: the elapsed time
     assert t(elapsed_s=None) == 120.0
     assert t(finish_s=-1.0) == 0.0
+
+
+def test_a_one_segment_trial_scores_out_of_one_and_no_segments_is_never_finished():
+    one = score_trial(state="completed", kind="trial", proficiency="segments", elapsed_s=61.0, finish_s=60.0,
+                      segments=1, segments_total=1, edge_hits=0, e_max=20, t_max_s=120.0)
+    assert one.scored and one.finished and one.p == 0.5
+    none = score_trial(state="completed", kind="practice", proficiency="segments", elapsed_s=30.0, finish_s=None,
+                       segments=0, segments_total=0, edge_hits=0, e_max=20, t_max_s=120.0)
+    assert not none.scored and not none.finished and none.p is None
+    assert check_rule("end_time") == "end_time"
+    with pytest.raises(ValueError, match="unfinished-trial rule 'never' is unknown; known: t_max, end_time"):
+        check_rule("never")
+
+
+def test_a_time_limit_under_a_second_is_a_time_limit():
+    assert performance("segments", 0.25, 0.5, segments=1, segments_total=1) == 0.5
