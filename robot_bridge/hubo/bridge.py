@@ -106,6 +106,8 @@ class HuboBridge(BackgroundLoop):
             with self._lock:
                 if self.safety is not None:
                     self.safety.new_epoch()
+        if alive and self.clock_probe is not None:
+            self.clock_probe.ping()  # measure a new process's clock now, not up to a second later
 
     def _judge_age(self, command: JointCommand) -> tuple[float | None, str | None]:
         """The command's age (s) and, when it cannot be judged, why it is refused."""
