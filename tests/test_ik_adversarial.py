@@ -221,29 +221,20 @@ def run_scenario(arm, path, end_p, end_R, hold_s=2.5):
 SCENARIO_NAMES = list(scenarios(Arm(ARMS[0])).keys())
 
 KNOWN_SLOW = {
-    # Measured (drc_hubo_right_arm, start_q): the orientation task turns the elbow through its fold
-    # (straight, REP -0.2) after the goal has come to rest; the arm then runs down the hyperextended
-    # branch into REP's +0.2 limit, the watch can only call that a stall at the limit, and the
-    # escape gets there 0.1-0.2 s after the 0.3 s slack (1.45-2.06 s after the goal came to rest).
-    ("drc_hubo_right_arm", f"wrist flip tool x {np.pi:.2f} rad"),
-    ("drc_hubo_right_arm", f"wrist flip tool x {1.5 * np.pi:.2f} rad"),
-    ("drc_hubo_right_arm", f"wrist flip torso z {np.pi:.2f} rad"),
-    ("drc_hubo_right_arm", f"wrist flip torso z {1.5 * np.pi:.2f} rad"),
-    # the same from toy_on_peg's start (0.16-0.21 s late), and backwards out of reach past the torso (0.09 s late)
+    # Measured: they re-converge, 0.04-0.16 s after the budget. From toy_on_peg's start, wound up 1.5 pi
+    # about the tool's x axis the orientation task drives the elbow through its fold and the escape
+    # arrives 2.45 s after the goal's rest (the joints could be there in 1.99 s); backwards out of reach
+    # past the torso 0.90 s (0.51 s). The UR5's sudden flip: 2.05 s (1.71 s).
     ("drc_hubo_right_arm@toy_on_peg", f"wrist flip tool x {1.5 * np.pi:.2f} rad"),
-    ("drc_hubo_right_arm@toy_on_peg", f"wrist flip torso z {1.5 * np.pi:.2f} rad"),
     ("drc_hubo_right_arm@toy_on_peg", "leave -x"),
-    # issue 15's arms, measured: they re-converge, 0.04-0.17 s after the budget (the IK's business, issue 12)
-    ("panda", "torso inside"),  # 2.05 s; the joints could be there in 1.59 s
-    ("ur5", "leave -y+z"),  # 2.45 s; 1.98 s
-    ("ur5", "wrist flip jump"),  # 2.05 s; 1.71 s
+    ("ur5", "wrist flip jump"),
 }
 
 
 @pytest.mark.parametrize("name", SCENARIO_NAMES)
 def test_the_arm_gets_back_to_every_reachable_goal(arm, request, name):
     if (request.node.callspec.id.split("-")[0], name) in KNOWN_SLOW:
-        request.applymarker(pytest.mark.xfail(strict=False, reason="re-converges, but 0.1-0.2 s later than the budget (see KNOWN_SLOW)"))
+        request.applymarker(pytest.mark.xfail(strict=True, reason="re-converges, but up to 0.16 s later than the budget (see KNOWN_SLOW)"))
     path, end_p, end_R = scenarios(arm)[name]
     seconds, budget = run_scenario(arm, path, end_p, end_R)
     assert seconds <= budget, f"{name}: back within 5 mm after {seconds:.2f} s; the joints could be there in {budget - SLACK_S:.2f} s"

@@ -7,8 +7,11 @@ wants it at -pi + a bit. Then the tool sits centimetres from a goal it could rea
 
 The watch: a tick *misses* its goal beyond ``stall_position_m`` / ``stall_rotation_rad``. While
 ticks miss, the (position + rotation-weighted) error must fall by ``stall_progress`` within
-``stall_window_s``; an arm with a joint at ``stall_saturation`` of its velocity limit is behind a
-fast goal, not stuck, and restarts the window. A window without progress starts a search.
+``stall_window_s``; an arm with a joint at ``stall_saturation`` of its velocity limit that closes in
+(or chases a moving goal) is not stuck and restarts the window. A window without progress starts a
+search. Once per goal at rest, an arm closing in at its speed limit is probed: the goal solved
+statically from where it is; if that ends at a joint limit short of the goal, the arm is running
+into a dead end (e.g. down the far side of an elbow's fold), and a search starts before it gets there.
 
 The search: one seed per tick (so no tick pays for more than one static solve), each solved
 statically by a second solver (no escape of its own, ``dt = 1 s``: the bounds per step are the
@@ -64,6 +67,7 @@ class DeadEndEscape:
         self._q_good = self._posture.copy()
         self._last_goal = None
         self._prev_err = np.inf
+        self._probed = False
         self._rng = np.random.default_rng(0)  # deterministic restarts: the same inputs, the same commands
 
     def clear_counts(self) -> None:
@@ -92,19 +96,34 @@ class DeadEndEscape:
         speed_share = float(np.max(np.abs(result.q - q_prev) / (vel * dt)))
         closing = goal_moved or err < self._prev_err
         self._prev_err = err
-        if err <= (1.0 - cfg.stall_progress) * self._window_err or (closing and speed_share >= cfg.stall_saturation):
-            # progress, or an arm as fast as it may behind a moving goal or closing in on a still one: not stuck
+        if goal_moved:
+            self._probed = False
+        if err <= (1.0 - cfg.stall_progress) * self._window_err:  # progress: not stuck
             self._restart_window(err)
             self._seeds = []
             return
-        self._window_t += dt
-        if not self._seeds and self._window_t >= cfg.stall_window_s * self._backoff:
-            self._searches += 1
-            self._seeds = [result.q, self._q_good, self._posture]
-            self._seeds += [self._rng.uniform(self._lower, self._upper) for _ in range(cfg.escape_random_seeds)]
-        if self._seeds:
-            self._q_now = result.q
+        self._q_now = result.q
+        if self._seeds:  # a search under way: one seed a tick
             self._try_seed(self._seeds.pop(0), target_p, target_R, err)
+            return
+        if closing and speed_share >= cfg.stall_saturation:
+            # an arm as fast as it may behind a moving goal or closing in on a still one: not stuck, unless
+            # (probed once per still goal) where it heads is a dead end: the goal solved from here fails
+            self._restart_window(err)
+            if not goal_moved and not self._probed:
+                self._probed = True
+                if self._solve_static(target_p, target_R, result.q) is None and self._static_at_limit:
+                    self._begin_search(with_current=False)  # the way it goes ends at a joint limit
+            return
+        self._window_t += dt
+        if self._window_t >= cfg.stall_window_s * self._backoff:
+            self._begin_search(with_current=True)
+            self._try_seed(self._seeds.pop(0), target_p, target_R, err)
+
+    def _begin_search(self, with_current: bool) -> None:
+        self._searches += 1
+        self._seeds = ([self._q_now] if with_current else []) + [self._q_good, self._posture]
+        self._seeds += [self._rng.uniform(self._lower, self._upper) for _ in range(self._cfg.escape_random_seeds)]
 
     def _goal_moved(self, target_p, target_R) -> bool:
         """True when the goal moved since the last tick by more than the stall tolerances."""
@@ -139,6 +158,7 @@ class DeadEndEscape:
             q = r.q
             if r.reachable and r.min_clearance_m >= 0.0:
                 return q
+        self._static_at_limit = bool(np.any(q <= self._lower + 1e-9) or np.any(q >= self._upper - 1e-9))
         return None
 
     def _start(self, q_goal: np.ndarray) -> None:
