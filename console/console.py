@@ -5,10 +5,13 @@
     console.close()
 
 Layout: the big readout (countdown, then the running clock) and the E-STOP at the top, always
-visible; below, tabs: Participant, Trial (start, stop, abort, gripper, marks, notes, the list of
-trials), Health, Questionnaire, Export. The 3D scene shows the arm moving from ``robot/state``, the
-task's objects and idealized curves, and the solver's curve, particles, hand and projected goal
-from ``solver/state``. A second viser server (port + 1) is the participant's view. The console has
+visible, the view presets (task, robot, participant) and the scene's legend; below, tabs:
+Participant, Trial (start, end, abort, gripper, marks, notes, the list of trials), Replay, Health,
+Questionnaire, Export; the live plots in a small window at the bottom left. The 3D scene shows the
+arm moving from ``robot/state``, the task's objects (moving with the task) and idealized curves, and
+the solver's curves, particles, hand, commanded point and goal from ``solver/state``; a loaded replay
+shows a trial's log instead. A second viser server (port + 1) is the participant's view; with
+``foxglove_port`` a Foxglove WebSocket server shows the scene live. The console has
 no study logic: every decision is the session server's; the console only shows and asks.
 """
 
@@ -29,8 +32,7 @@ from console.config import ConsoleConfig
 from console.context import ConsoleContext, error_html, guarded
 from console.display_text import Display, clock_text, countdown_number
 from console.errors import ConsoleError
-from console.panels.replay import ReplayPanel
-from console.panels import (ExportPanel, HealthPanel, ParticipantPanel, QuestionnairePanel, TrialControlPanel,
+from console.panels import (ExportPanel, HealthPanel, ParticipantPanel, QuestionnairePanel, ReplayPanel, TrialControlPanel,
                             TrialListPanel)
 from console.participant_view import ParticipantView
 from console.rig_link import RigLink, expected_hold
