@@ -22,9 +22,11 @@ def test_cells_are_empty_for_missing_exact_for_floats_and_sorted_json_for_dicts(
 
 
 def test_write_atomic_takes_a_string_path_makes_the_folder_and_returns_the_path(tmp_path):
-    target = tmp_path / "new" / "t.csv"
+    target = tmp_path / "new" / "deeper" / "t.csv"
     written = write_atomic(str(target), "a,b\n1,2\n")
     assert written == target and target.read_text() == "a,b\n1,2\n"
+    write_atomic(target, "a,b\n3,4\n")  # the folder exists now: rewritten in place
+    assert target.read_text() == "a,b\n3,4\n"
 
 
 def test_participants_csv_numbers_blocks_and_positions_from_1(tmp_path):
