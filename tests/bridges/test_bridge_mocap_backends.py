@@ -104,17 +104,23 @@ def test_gizmo_reports_the_pose_set_on_its_key():
         assert gizmo.read().valid is False
 
 
-def test_bridge_publishes_at_rate_with_sequence_and_marks_stale_invalid(tmp_path):
+def _bridge_bus():
+    """The bridge's side of an in-memory bus, and recorders of what it publishes on mocap/hand and events."""
     hub = MemoryHub()
     side, test = MemoryTransport(hub), MemoryTransport(hub)
     samples, events = Recorder(), Recorder()
     test.subscribe(KEYS.mocap_hand, samples)
     test.subscribe(KEYS.events, events)
+    return side, samples, events
+
+
+def test_bridge_publishes_at_rate_with_sequence_and_marks_stale_invalid():
+    side, samples, events = _bridge_bus()
     gizmo = GizmoBackend(side, KEYS)
     rate_hz = 200.0
+    t0 = time.monotonic()
     bridge = MocapBridge(side, KEYS, gizmo, rate_hz=rate_hz, stale_timeout_s=0.1).start()
     try:
-        t0 = time.monotonic()
         assert wait_until(lambda: len(samples.snapshot()) >= 10, 2.0)
         got = [HandSample.from_bytes(p) for _, p in samples.snapshot()]
         assert not any(s.valid for s in got)  # nothing set yet: invalid, never a zero pose
@@ -136,11 +142,7 @@ def test_bridge_publishes_at_rate_with_sequence_and_marks_stale_invalid(tmp_path
 def test_bridge_marks_a_pose_older_than_the_stale_timeout_invalid(tmp_path):
     # A tracker that delivered one pose and then nothing: the bridge, driven tick by tick on an
     # injected clock, republishes it while it is at most stale_timeout_s old, then invalid samples.
-    hub = MemoryHub()
-    side, test = MemoryTransport(hub), MemoryTransport(hub)
-    samples, events = Recorder(), Recorder()
-    test.subscribe(KEYS.mocap_hand, samples)
-    test.subscribe(KEYS.events, events)
+    side, samples, events = _bridge_bus()
     clock = Clock()
     replay = ReplayBackend(_csv(tmp_path, ["0,0.1,0.2,0.3,0,0,0,1"]), loop=False, clock=clock)
     offset_ns = [0]
