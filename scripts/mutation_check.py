@@ -59,6 +59,8 @@ class Mutant:
     generated), so --in-process skips it and says so; run those without --in-process."""
     outcome: str = ""
     seconds: float = 0.0
+    killed_by: str = ""
+    """The first failing test's summary line (``FAILED path::name - reason``)."""
 
 
 def _segment(node: ast.AST) -> tuple[int, int, int, int]:
@@ -236,13 +238,17 @@ def run_in_process(work, args) -> None:
     os.chdir(ROOT)
     from mutation_inprocess import apply, module_name_of, undo
 
+    last_failure = [""]
+
     def run(show: bool = False) -> int:
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
             code = int(pytest.main(["-x", "-q", "-p", "no:cacheprovider", "-o", f"timeout={int(args.timeout)}",
                                     *args.pytest_arg, *args.tests]))
+        text = out.getvalue()
+        last_failure[0] = next((line[:300] for line in text.splitlines() if line.startswith(("FAILED", "ERROR"))), "")
         if show and code != 0:
-            print(out.getvalue()[-4000:], file=sys.stderr)
+            print(text[-4000:], file=sys.stderr)
         return code
 
     for mutant, _ in work:  # loaded before the baseline, so every test sees the same module objects
@@ -270,6 +276,7 @@ def run_in_process(work, args) -> None:
         finally:
             undo(swap)
         mutant.outcome = "survived" if code == 0 else ("killed" if code == 1 else f"error (pytest exit {code})")
+        mutant.killed_by = last_failure[0]
         mutant.seconds = time.monotonic() - t0
         _report(i, len(work), mutant)
 
