@@ -18,7 +18,9 @@ marked ``# no mutate`` are left alone. Each mutant is written into a private cop
 
 ``--in-process`` runs every mutant in this one process instead (scripts/mutation_inprocess.py swaps
 the mutated code into the loaded module; pytest.main per mutant): ~2 s a mutant rather than a fresh
-interpreter's imports, for files without numba kernels. It reads the checkout as it is.
+interpreter's imports, for files without numba kernels. It reads the checkout as it is: leave the
+files alone while it runs (a rebase mid-run showed up as false kills: modules imported later were
+the new versions).
 
 Why not mutmut or cosmic-ray: mutmut 3 routes every function through trampolines, which numba's
 @njit kernels (solver/kernels, solver/robot) cannot compile; this script changes the source text
