@@ -165,8 +165,9 @@ def test_usrpwd_router_checks_every_sender_and_refuses_a_peer_mesh(tmp_path):
             assert monitor.wait_for("hubo", "arm", 20) and monitor.wait_for("solver", "main", 20), monitor.alive
         mocap = ZenohTransport.from_rig(rig, role="mocap")
         tool = ZenohTransport.from_rig(rig, role="tool")
-        # The intruders come as peers: a client that cannot connect would wait in zenoh.open for ever.
-        as_peer = rig.zenoh.model_copy(update={"mode": "peer"})
+        # The intruders come as peers dialling the router (a client that cannot connect would wait in
+        # zenoh.open for ever; a peer given `router` joins as a client, so the endpoint is a plain connect).
+        as_peer = rig.zenoh.model_copy(update={"mode": "peer", "router": None, "connect": [router], "listen": []})
         wrong = ZenohTransport(as_peer, rig.liveliness, security=SecurityPlan(
             "usrpwd", {"transport/auth/usrpwd": {"user": "sdc-acl-solver", "password": "not-the-password"}}))
         anonymous = ZenohTransport(as_peer, rig.liveliness)  # no password at all
