@@ -64,11 +64,13 @@ def run_trial(driver: DemoDriver, monitor, task: str, condition: str, trial: int
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--connect", action="append", default=[])
-    parser.add_argument("--listen", action="append", default=[])
+    parser.add_argument("--connect", action="append")  # None, not []: an empty list would replace --router's endpoint
+    parser.add_argument("--listen", action="append")
+    parser.add_argument("--router")
     parser.add_argument("--rig-config")
     args = parser.parse_args()
-    rig = with_overrides(load_rig_config(args.rig_config), zenoh={"connect": args.connect, "listen": args.listen})
+    rig = with_overrides(load_rig_config(args.rig_config),
+                         zenoh={"connect": args.connect, "listen": args.listen, "router": args.router})
     keys = RigKeys(rig.name)
     stop = threading.Event()
     with ZenohTransport.from_rig(rig, role="server") as bus:

@@ -59,9 +59,9 @@ class FaultRig:
         if self.topology == "mutual":
             args += ["--listen", self.lab.listen(host)]
             args += [a for peer in RIG_HOSTS if peer != host for a in ("--connect", self.lab.via(host, peer))]
-        elif self.topology == "router":
-            args += ["--listen", self.lab.listen(host), "--connect", self.lab.via(host, "router")]
-        else:  # client
+        elif self.topology == "router":  # the README's recipe: every process joins the router with --router
+            args += ["--router", self.lab.via(host, "router")]
+        else:  # client: zenoh.mode client in the rig file and --connect to the router
             args += ["--connect", self.lab.via(host, "router")]
         return args
 
@@ -88,13 +88,11 @@ class FaultRig:
         for host in ("hubo", "solver", "mocap"):
             self.spawn(host)
         for host, path in self.obs_files.items():
-            if self.topology == "client":
+            if self.topology in ("client", "router"):  # a client of the router, like every process there
                 connect = ["--connect", self.lab.via(host, "router"), "--mode", "client"]
-            elif self.topology == "router":
-                connect = ["--connect", self.lab.via(host, "router")]
             else:
                 connect = [a for peer in RIG_HOSTS if peer != host for a in ("--connect", self.lab.via(host, peer))]
-            if self.topology != "client":
+            if self.topology == "mutual":
                 connect += ["--connect", self.lab.listen(host)]  # the process of its own host, directly
             self.procs[f"obs-{host}"] = self.lab.spawn(host, f"obs-{host}-{self.topology}", [
                 PY, str(Path(__file__).parent / "observer.py"), "--out", str(path), "--rig-config", str(self.rig_file), *connect])

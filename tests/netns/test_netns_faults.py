@@ -56,14 +56,8 @@ def _completed(result: dict) -> bool:
     return result.get("end") == "trial.completed"
 
 
-ROUTER_CARRIES_NOTHING = pytest.mark.xfail(strict=True, reason=(
-    "issue 11 item 4, still at the last rebase: peers that --listen and --connect only to `sdc router` but cannot "
-    "reach each other directly (separate subnets, as here) get no data through the router: the server's "
-    "observer sees only the router's and the driver's liveliness, never the solver's"))
-
-
 @pytest.mark.timeout(200)
-@pytest.mark.parametrize("topology", [pytest.param("router", marks=ROUTER_CARRIES_NOTHING), "client", "mutual"])  # one rig at a time
+@pytest.mark.parametrize("topology", ["router", "client", "mutual"])  # one rig at a time
 def test_a_trial_across_the_hosts_in_each_documented_topology(lab, topology, request):
     rig = request.getfixturevalue("mutual") if topology == "mutual" else FaultRig(lab, lab.workdir, topology)
     try:
