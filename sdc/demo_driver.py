@@ -82,7 +82,9 @@ class DemoDriver:
         t0 = time.monotonic()
         self._send(action="start", task=task, trial=trial, condition=condition, parameters={"seed": float(seed)})
         limit = self.study.model.trial_time_limit_s
-        done = self._wait({"trial.completed", "trial.stopped"}, limit, stop)
+        # trial.interrupted: a process the trial needs was lost; the solver commands nothing any more, so
+        # waiting on would only sit out the time limit
+        done = self._wait({"trial.completed", "trial.stopped", "trial.interrupted"}, limit, stop)
         elapsed = time.monotonic() - t0
         if done is None or done.kind != "trial.completed":
             self._send(action="stop")
@@ -93,8 +95,10 @@ class DemoDriver:
             "completed": done is not None and done.kind == "trial.completed",
             "time_s": round(min(elapsed, limit), 2),
             "edge_hits": (done.detail.get("edge_hits", 0) if done is not None else 0),
+            "interrupted": (str(done.detail.get("reason", done.message)) if done is not None and done.kind == "trial.interrupted" else None),
         }
-        self.print(f"  -> {'completed' if result['completed'] else 'not completed'} in {result['time_s']} s"
+        outcome = "completed" if result["completed"] else (f"interrupted ({result['interrupted']})" if result["interrupted"] else "not completed")
+        self.print(f"  -> {outcome} in {result['time_s']} s"
                    + (f", {result['edge_hits']} edge hits" if self.study.task(task).edge_band else ""))
         return result
 

@@ -1,0 +1,63 @@
+"""The headless experimenter (`sdc demo --headless`) ends a trial the rig reports interrupted (issue 11)."""
+
+from __future__ import annotations
+
+import queue
+import threading
+
+from bus import Event, RigKeys, TrialControl
+from bus.memory import MemoryHub, MemoryTransport
+from sdc.demo_driver import DemoDriver
+from studies import load_study
+
+
+def _solver_that_loses_the_hubo(transport: MemoryTransport, keys: RigKeys, stop: threading.Event) -> threading.Thread:
+    """Answers a reset with robot.reset_done and a start with trial.interrupted, as the solver does when a peer is lost."""
+    controls: queue.Queue[TrialControl] = queue.Queue()
+    transport.subscribe(keys.trial_control, lambda key, payload: controls.put(TrialControl.from_bytes(payload)))
+
+    def run() -> None:
+        while not stop.is_set():
+            try:
+                control = controls.get(timeout=0.05)
+            except queue.Empty:
+                continue
+            if control.action == "reset":
+                event = Event(kind="robot.reset_done", source="solver/main", message="at the start")
+            elif control.action == "start":
+                event = Event(kind="trial.interrupted", source="solver/main", level="warning",
+                              message="hubo/arm lost; the arm holds",
+                              detail={"reason": "hubo/arm lost", "trial": control.trial, "task": control.task})
+            else:
+                continue
+            transport.publish(keys.events, event.to_bytes())
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    return thread
+
+
+def test_an_interrupted_trial_ends_the_wait_and_says_why():
+    hub = MemoryHub()
+    keys = RigKeys("demo-driver-test")
+    study = load_study()
+    stop = threading.Event()
+    lines: list[str] = []
+    solver = _solver_that_loses_the_hubo(MemoryTransport(hub), keys, stop)
+    driver = DemoDriver(MemoryTransport(hub), keys, study, print_fn=lines.append)
+    waits: list[float] = []
+    original_wait = driver._wait
+    driver._wait = lambda kinds, timeout_s, stop_event: (waits.append(timeout_s), original_wait(kinds, timeout_s, stop_event))[1]
+    try:
+        result = driver.run_trial("toy_on_peg", "sdc", 1, 0, threading.Event())
+    finally:
+        stop.set()
+        solver.join(2)
+        driver.close()
+    assert result is not None
+    assert result["completed"] is False
+    assert result["interrupted"] == "hubo/arm lost"
+    # it returned on the event, not at the study's time limit (the wait for the trial's end was the last one)
+    assert waits[-1] == study.model.trial_time_limit_s
+    assert result["time_s"] < study.model.trial_time_limit_s / 2
+    assert any("interrupted (hubo/arm lost)" in line for line in lines), lines
