@@ -97,3 +97,13 @@ class LineReader:
     def text(self) -> str:
         with self._cond:
             return "".join(self.lines)
+
+
+class Clock:
+    """A hand-stepped clock for code that takes a ``clock()`` callable: returns ``t`` (s), set by the test."""
+
+    def __init__(self, t: float = 0.0) -> None:
+        self.t = t
+
+    def __call__(self) -> float:
+        return self.t

@@ -340,13 +340,22 @@ def ik_iteration(J_tool, J_world, p_tool, R_tool, p_rep, p_rwp, target_p, target
     iters = solve_qp_active_set(H, c, A, bvec, m, out_x, active, int(params[P_QP_ITER]))
     for s in range(n):
         out_x[s] = min(max(out_x[s], lo[s]), hi[s])
+    info[I_QP_ITER] = iters
+    return _apply_step(W, out_x, x_k, active, info, m)
+
+
+@njit(cache=True)
+def _apply_step(W, out_x, x_k, active, info, m):
+    """Flags the active rows in ``info`` (a joint/velocity bound among the first 2n, clearance after) and
+    makes ``x_k + step`` the tick's joint step ``W[W_X]`` and ``W[W_Q]``, inside the absolute joint limits.
+    Returns the largest change of the step (rad), the iteration's convergence measure."""
+    n = W.shape[1]
     for i in range(2 * n):
         if active[i]:
             info[I_BOUND_ACTIVE] = 1.0
     for i in range(2 * n, m):
         if active[i]:
             info[I_COLLISION_ACTIVE] = 1.0
-    info[I_QP_ITER] = iters
     moved = 0.0
     for s in range(n):
         q_new = min(max(W[W_Q_PREV, s] + out_x[s], W[W_LO_ABS, s]), W[W_HI_ABS, s])
@@ -377,20 +386,7 @@ def joint_goal_step(J_world, p_tool, p_rep, p_rwp, W, obstacles, params, goal_x,
     solve_qp_active_set(H, c, A, bvec, m, out_x, active, int(params[P_QP_ITER]))
     info[I_BOUND_ACTIVE] = 0.0
     info[I_COLLISION_ACTIVE] = 0.0
-    for i in range(2 * n):
-        if active[i]:
-            info[I_BOUND_ACTIVE] = 1.0
-    for i in range(2 * n, m):
-        if active[i]:
-            info[I_COLLISION_ACTIVE] = 1.0
-    moved = 0.0
-    for s in range(n):
-        q_new = min(max(W[W_Q_PREV, s] + out_x[s], W[W_LO_ABS, s]), W[W_HI_ABS, s])
-        x_new = q_new - W[W_Q_PREV, s]
-        moved = max(moved, abs(x_new - x_k[s]))
-        W[W_X, s] = x_new
-        W[W_Q, s] = q_new
-    return moved
+    return _apply_step(W, out_x, x_k, active, info, m)
 
 
 @njit(cache=True)

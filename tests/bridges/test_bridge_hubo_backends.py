@@ -8,16 +8,9 @@ import pytest
 from bridge_helpers import FakeHuboServer
 from helpers import free_port
 from robot_bridge.hubo import DeviceError, JointLimits, RealHubo, SimHubo
+from helpers import Clock
 
 LIMITS = JointLimits(lower=-np.ones(7), upper=np.ones(7), velocity=np.full(7, 1.5))
-
-
-class Clock:
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def __call__(self) -> float:
-        return self.t
 
 
 def test_sim_first_order_lag_and_speed_limit():

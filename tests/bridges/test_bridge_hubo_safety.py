@@ -9,21 +9,14 @@ import pytest
 
 from bus import HoldReason, JointCommand
 from robot_bridge.hubo import HuboError, JointLimits, SafetyFilter, load_joint_limits
+from helpers import Clock
 
 LIMITS = JointLimits(lower=-np.ones(7), upper=np.ones(7), velocity=np.full(7, 2.0))
 DT = 0.01
 
 
-class Clock:
-    def __init__(self) -> None:
-        self.t = 100.0
-
-    def __call__(self) -> float:
-        return self.t
-
-
 def _filter(q0=None, **kw):
-    clock = Clock()
+    clock = Clock(100.0)
     return SafetyFilter(LIMITS, np.zeros(7) if q0 is None else q0, clock=clock, **kw), clock
 
 

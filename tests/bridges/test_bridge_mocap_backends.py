@@ -20,16 +20,9 @@ from robot_bridge.mocap import (
     load_replay_csv,
     make_mocap_backend,
 )
+from helpers import Clock
 
 KEYS = RigKeys("t")
-
-
-class Clock:
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def __call__(self) -> float:
-        return self.t
 
 
 def _csv(tmp_path, rows, header="t_s,x,y,z,qx,qy,qz,qw"):

@@ -11,16 +11,9 @@ from scipy.spatial.transform import Rotation
 from bus import HandSample, MemoryHub, MemoryTransport, RigKeys
 from robot_bridge.mocap import MocapBridge, ReplayBackend
 from robot_bridge.mocap.backends.replay import seam_fade_s
+from helpers import Clock
 
 KEYS = RigKeys("t")
-
-
-class Clock:
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def __call__(self) -> float:
-        return self.t
 
 
 def _play(replay: ReplayBackend, clock: Clock, seconds: float, dt: float = 0.01) -> list[tuple[float, HandSample]]:

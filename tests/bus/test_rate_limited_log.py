@@ -9,14 +9,7 @@ from bus.keys import RigKeys
 from bus.rate_limited_log import RateLimitedLog
 from bus.reporter import EventReporter
 from bus.wire import Event
-
-
-class Clock:
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def __call__(self) -> float:
-        return self.t
+from helpers import Clock
 
 
 class Lines(logging.Handler):
