@@ -80,6 +80,22 @@ def _attack(transport: ZenohTransport, keys: RigKeys, seconds: float = 1.0) -> N
         time.sleep(0.01)
 
 
+def _attack_while_the_hand_moves(mocap: ZenohTransport, keys: RigKeys, watcher: "Watcher",
+                                 intruders: dict[str, ZenohTransport]) -> dict[str, "Watcher"]:
+    """Each intruder watches the streams and attacks in turn while the mocap role feeds the hand; then the
+    arm must have followed only the solver. Returns what each intruder read."""
+    read = {name: Watcher(transport, keys) for name, transport in intruders.items()}
+    time.sleep(1.0)
+    feeder = threading.Thread(target=_feed_hand, args=(mocap, keys, 3.0))
+    feeder.start()
+    for intruder in intruders.values():
+        _attack(intruder, keys, 0.8)
+    feeder.join()
+    time.sleep(0.3)
+    _check_the_arm_followed_only_the_solver(watcher)
+    return read
+
+
 def _feed_hand(transport: ZenohTransport, keys: RigKeys, seconds: float) -> None:
     pub = transport.declare_publisher(keys.mocap_hand, reliable=True, express=True)
     for k in range(int(seconds * 100)):
@@ -119,15 +135,7 @@ def test_tls_mesh_only_the_solver_commands_the_arm_and_strangers_cannot_connect(
         anonymous = ZenohTransport(rig.zenoh, rig.liveliness)  # no TLS at all
         foreign = ZenohTransport.from_rig(load_rig_config(_rig_file(tmp_path / "foreign", port, {"auth": "tls", "credentials_dir": "."})), role="solver")
         try:
-            read = {"tool": Watcher(tool, keys), "anonymous": Watcher(anonymous, keys), "foreign": Watcher(foreign, keys)}
-            time.sleep(1.0)
-            feeder = threading.Thread(target=_feed_hand, args=(mocap, keys, 3.0))
-            feeder.start()
-            for intruder in (tool, anonymous, foreign):
-                _attack(intruder, keys, 0.8)
-            feeder.join()
-            time.sleep(0.3)
-            _check_the_arm_followed_only_the_solver(watcher)
+            read = _attack_while_the_hand_moves(mocap, keys, watcher, {"tool": tool, "anonymous": anonymous, "foreign": foreign})
             assert read["tool"].states, "an authenticated tool may read robot/state"
             assert not read["anonymous"].states and not read["anonymous"].events, "a peer without credentials read the streams"
             assert not read["foreign"].states and not read["foreign"].events, "a peer of another CA read the streams"
@@ -172,15 +180,7 @@ def test_usrpwd_router_checks_every_sender_and_refuses_a_peer_mesh(tmp_path):
             "usrpwd", {"transport/auth/usrpwd": {"user": "sdc-acl-solver", "password": "not-the-password"}}))
         anonymous = ZenohTransport(as_peer, rig.liveliness)  # no password at all
         try:
-            read = {"tool": Watcher(tool, keys), "wrong": Watcher(wrong, keys), "anonymous": Watcher(anonymous, keys)}
-            time.sleep(1.0)
-            feeder = threading.Thread(target=_feed_hand, args=(mocap, keys, 3.0))
-            feeder.start()
-            for intruder in (tool, wrong, anonymous):
-                _attack(intruder, keys, 0.8)
-            feeder.join()
-            time.sleep(0.3)
-            _check_the_arm_followed_only_the_solver(watcher)
+            read = _attack_while_the_hand_moves(mocap, keys, watcher, {"tool": tool, "wrong": wrong, "anonymous": anonymous})
             assert read["tool"].states
             assert not read["wrong"].states and not read["anonymous"].states
             assert not sup.failed()
