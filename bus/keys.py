@@ -12,6 +12,7 @@ trial/control          :class:`bus.wire.TrialControl` (JSON) reliable (BLOCK, da
 events                 :class:`bus.wire.Event` (JSON)  reliable (BLOCK, data-high)
 clock/ping, clock/pong  JSON of :mod:`bus.clock_sync`  latest-wins (clock offsets and latency)
 alive/<role>/<name>    liveliness token (no payload)
+heartbeat/<role>/<name>  ``{"seq": n}`` (JSON, 25 Hz)    latest-wins (:mod:`bus.heartbeat`: a hang noticed in ~0.12 s)
 =====================  ===========================  =====================================
 
     keys = RigKeys("default")
@@ -130,6 +131,10 @@ class RigKeys:
         """Prefix of the liveliness tokens; watch ``alive_all`` to see every process."""
         self.alive_all: str = self.key("alive/**")
         """Key expression matching every liveliness token of the rig."""
+        self.heartbeat_prefix: str = self.key("heartbeat")
+        """Prefix of the heartbeats (:mod:`bus.heartbeat`) of processes that publish no stream of their own."""
+        self.heartbeat_all: str = self.key("heartbeat/**")
+        """Key expression matching every heartbeat of the rig."""
         self.all: str = self.key("**")
         """Key expression matching every key of the rig (for a recorder)."""
 
@@ -147,10 +152,21 @@ class RigKeys:
 
     def parse_alive(self, key: str) -> tuple[str, str]:
         """``(role, name)`` of a liveliness key of this rig, or a KeyExprError."""
-        head = self.alive_prefix + "/"
+        return self._parse_node(key, self.alive_prefix, "liveliness")
+
+    def heartbeat(self, role: str, name: str) -> str:
+        """Heartbeat key ``sdc/<rig>/heartbeat/<role>/<name>`` (role one of :data:`ROLES`)."""
+        return self.alive(role, name).replace(self.alive_prefix, self.heartbeat_prefix, 1)
+
+    def parse_heartbeat(self, key: str) -> tuple[str, str]:
+        """``(role, name)`` of a heartbeat key of this rig, or a KeyExprError."""
+        return self._parse_node(key, self.heartbeat_prefix, "heartbeat")
+
+    def _parse_node(self, key: str, prefix: str, what: str) -> tuple[str, str]:
+        head = prefix + "/"
         parts = key[len(head):].split("/") if key.startswith(head) else []
         if len(parts) != 2 or not all(NAME_PATTERN.fullmatch(p) for p in parts):
-            raise KeyExprError(f"{key!r} is not a liveliness key of rig {self.rig!r}; expected {head}<role>/<name>")
+            raise KeyExprError(f"{key!r} is not a {what} key of rig {self.rig!r}; expected {head}<role>/<name>")
         return parts[0], parts[1]
 
     def relative(self, key: str) -> str:

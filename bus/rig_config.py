@@ -75,6 +75,10 @@ class ZenohSettings(_Section):
     """Longest wait between two attempts to (re)connect a connect endpoint (s). It bounds how long after a
     link returns the processes find each other again: 1 s measured 1.03-1.04 s recovery after a 2 s
     outage across namespaces; 0.5 s keeps it under the issue's 1 s (issue 11)."""
+    client_connect_timeout_s: float = pydantic.Field(default=10.0, gt=0.0, le=3600.0)
+    """How long a Zenoh client (``mode: client`` or ``--router``) waits at start for a router to answer on
+    its connect endpoints (s) before it exits with an error naming them (it waited for ever before). A
+    peer needs nobody to open and waits for no one."""
     config_file: Path | None = None
     """A Zenoh JSON5 config file used instead of everything above (relative to the rig file); ``listen``,
     ``connect`` or ``router`` given as well (here or on the command line) replace its endpoints."""
@@ -156,6 +160,10 @@ class SolverSettings(_Section):
     max_input_lag_s: float = pydantic.Field(default=0.05, gt=0.0, le=1.0)
     """A hand sample that reaches the solver this much later than the quickest recent one did (it
     queued behind slow ticks) is skipped, never commanded (s): the arm never follows a stale hand."""
+    peer_silent_s: float = pydantic.Field(default=0.12, ge=0.1, le=10.0)
+    """The trial's supervisor (its heartbeat, :mod:`bus.heartbeat`) or the Hubo bridge (its robot/state, at
+    least 3 state periods) silent this long (s) raises ``peer.silent``; a silent supervisor also holds the
+    arm until it is heard again. A hung process is noticed in this time instead of the liveliness lease."""
 
 
 class RealtimeSettings(_Section):

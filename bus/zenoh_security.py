@@ -49,7 +49,8 @@ ROLE_PUBLISHES: dict[str, tuple[str, ...]] = {
     "router": ("**",),
     "tool": CLOCK,
 }
-"""Key suffixes (under ``sdc/<rig>/``) each role may put (``tool``: read-only tools, only clock pings).
+"""Key suffixes (under ``sdc/<rig>/``) each role may put (``tool``: read-only tools, only clock pings),
+besides its own heartbeats ``heartbeat/<role>/*`` (:mod:`bus.heartbeat`).
 The simulated participant (``mocap.backend: synthetic``) also presses the gripper button on
 ``trial/control``: granted to ``mocap`` only on such a rig. Every process builds the list from its own
 rig file, and the receiver's list decides: the rig file on every host must say ``synthetic`` (a
@@ -69,7 +70,7 @@ def identity(rig_name: str, role: str) -> str:
 def role_publishes(role: str, rig) -> tuple[str, ...]:
     """The key suffixes ``role`` may put on ``rig`` (see :data:`ROLE_PUBLISHES`)."""
     extra = ("trial/control",) if role == "mocap" and rig.mocap.backend == "synthetic" else ()
-    return ROLE_PUBLISHES[role] + extra
+    return ROLE_PUBLISHES[role] + extra + (f"heartbeat/{role}/*",) * (role != "router")
 
 
 def access_control(rig) -> dict:

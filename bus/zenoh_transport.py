@@ -161,7 +161,8 @@ def _build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mo
         "listen/timeout_ms": 0,
         "connect/endpoints": connect,
         "connect/exit_on_failure": False,
-        "connect/timeout_ms": -1,
+        # a client cannot open without a router: bounded, so a wrong address is an error, not a hang
+        "connect/timeout_ms": int(round(settings.client_connect_timeout_s * 1000)) if mode == "client" else -1,
         "connect/retry": {"period_init_ms": min(100, retry_ms), "period_max_ms": retry_ms, "period_increase_factor": 2},
         "scouting/multicast/enabled": settings.multicast_scouting,
         "scouting/gossip/enabled": settings.gossip,
@@ -402,9 +403,26 @@ class ZenohTransport(Transport):
             session = zenoh.open(config)
         except Exception as exc:
             listen, connect, _ = endpoints(self.settings, mode=self.mode)
+            if effective_mode(self.settings, self.mode) == "client" and "Timeout" in str(exc):
+                raise TransportError(
+                    f"no Zenoh router answered at {', '.join(connect) or '(no endpoint)'} within "
+                    f"{self.settings.client_connect_timeout_s:g} s (zenoh.client_connect_timeout_s): start `sdc router` "
+                    "there first, or check the address and port (--router, zenoh.router)") from None
             raise TransportError(f"cannot open a Zenoh {self.mode} (listen {listen}, connect {connect}): {exc}") from None
         self._transport_events = session.info.declare_transport_events_listener(self._on_transport_event)
         return session
+
+    def _open_again(self, reason: str):
+        """A new session for a rebuild, tried until it opens (a client's router may be away again):
+        meanwhile puts are dropped, as on a congested link, and nothing blocks on them."""
+        while True:
+            try:
+                return self._open()
+            except TransportError as exc:
+                if self._closed:
+                    raise
+                rate_limited.warning("reopen", "bus: rebuilding the Zenoh session (%s): %s; trying again", reason, exc)
+                time.sleep(self.settings.connect_retry_max_s)
 
     @classmethod
     def from_rig(cls, rig: RigConfig, *, mode: str | None = None, role: str = "tool") -> "ZenohTransport":
@@ -472,7 +490,7 @@ class ZenohTransport(Transport):
                     except Exception:  # noqa: BLE001 - already closing
                         pass
                     self._lost_peers.clear()
-                    self.session = self._open()
+                    self.session = self._open_again(reason)
                     for handle in handles:
                         if isinstance(handle, _ZWatch):
                             handle.expect_history(self._liveliness.lease_s)

@@ -11,6 +11,7 @@ import queue
 import time
 
 from bus import Event, RigKeys, TrialControl, WireError
+from bus.heartbeat import Heartbeat
 from bus.transport import Transport
 from studies import Study
 
@@ -37,6 +38,7 @@ class DemoDriver:
         self._sub = transport.subscribe(keys.events, self._on_event)
         # The solver moves the arm only for a requester that is alive on the bus (issue 11).
         self._token = transport.declare_liveliness(keys.alive("server", "demo-driver"))
+        self._heartbeat = Heartbeat(transport, keys, "server", "demo-driver")  # a hang is noticed in ~0.12 s, not the lease
 
     def _on_event(self, key: str, payload: bytes) -> None:
         try:
@@ -54,7 +56,7 @@ class DemoDriver:
                 event = self.events.get(timeout=0.1)
             except queue.Empty:
                 continue
-            if event.kind in ("segment.complete", "edge.hit", "solver.hold", "solver.resume", "peer.lost", "hubo.hold"):
+            if event.kind in ("segment.complete", "edge.hit", "solver.hold", "solver.resume", "peer.lost", "peer.silent", "peer.heard", "hubo.hold"):
                 self.print(f"  {event.source:12s} {event.kind:18s} {event.message}")
             if event.kind in kinds:
                 return event
@@ -104,4 +106,5 @@ class DemoDriver:
 
     def close(self) -> None:
         self._sub.close()
+        self._heartbeat.close()
         self._token.close()

@@ -8,7 +8,8 @@ It declares the server's liveliness token (``alive/server/<name>``: the solver r
 reset from a server it cannot see, and interrupts the trial when that token goes away), refuses
 :meth:`server.Session.start` while a required rig process is not alive (with the names), and ends
 the trial in progress as ``interrupted`` as soon as one of them is lost (a kill -9 is seen within
-milliseconds; a hung process within the liveliness lease).
+milliseconds; a hung process within the liveliness lease). It also beats (:mod:`bus.heartbeat`): a
+hung server is noticed by the solver within ``solver.peer_silent_s``, which holds the arm meanwhile.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import logging
 
 from bus.keys import RigKeys
 from bus.clock_sync import ClockResponder
+from bus.heartbeat import Heartbeat
 from bus.liveliness import LivelinessMonitor
 from bus.transport import Transport
 
@@ -31,6 +33,7 @@ class RigSupervision:
         self.required: tuple[tuple[str, str], ...] = tuple(required)
         self.source = f"server/{name}"
         self.token = transport.declare_liveliness(keys.alive("server", name))
+        self.heartbeat = Heartbeat(transport, keys, "server", name)
         self._clock = ClockResponder(transport, keys, self.source)
         self.monitor = LivelinessMonitor(transport, keys, self._changed)
         session.start_guard = self.refusal
@@ -58,4 +61,5 @@ class RigSupervision:
         self.session.start_guard = None
         self.monitor.close()
         self._clock.close()
+        self.heartbeat.close()
         self.token.close()

@@ -7,6 +7,7 @@ import pytest
 
 from bus import Event, HandSample, JointCommand, JointState, RigKeys, TrialControl, load_rig_config, now_ns
 from bus.memory import MemoryHub, MemoryTransport
+from bus.rig_config import with_overrides
 from solver.node import SolverNode
 from solver.node.input_lag import InputLagGuard
 from studies import load_study
@@ -22,7 +23,9 @@ def study():
 
 @pytest.fixture()
 def rig_bus(study):
-    rig = load_rig_config()
+    # robot/state is published once here: a long peer_silent_s keeps its silence alarm out of these tests
+    # (tests/test_solver_node_silence.py tests it)
+    rig = with_overrides(load_rig_config(), solver={"peer_silent_s": 10.0})
     keys = RigKeys(rig.name)
     hub = MemoryHub()
     node_bus, driver = MemoryTransport(hub), MemoryTransport(hub)
@@ -128,7 +131,7 @@ def test_a_start_or_reset_without_a_live_requester_or_bridge_is_refused_with_the
 
 
 @pytest.mark.parametrize("lost", ["hubo", "mocap", "tool"])
-def test_a_peer_lost_mid_trial_interrupts_it_and_no_command_follows_until_a_reset(rig_bus, lost):
+def test_a_peer_lost_mid_trial_interrupts_it_and_only_the_held_joints_follow_once_it_is_back(rig_bus, lost):
     node, driver, keys, commands, events = rig_bus
     assert node.mode == "running"
     for seq in range(1, 6):
@@ -147,15 +150,13 @@ def test_a_peer_lost_mid_trial_interrupts_it_and_no_command_follows_until_a_rese
     _control(driver, keys, action="start", task="stirring", trial=3, condition="sdc", source="tool/test")
     if lost == "tool":  # the requester is gone: nobody may start it again under its name
         assert node.mode == "idle" and "tool/test not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
-        node.tokens[index] = driver.declare_liveliness(keys.alive("tool", "test"))
-        _hand(driver, keys, 11)
-        assert len(commands) == 5, "a lost supervisor coming back must not make the solver command on its own"
-        return
-    assert "not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
+    else:
+        assert "not alive" in [e.message for e in events if e.kind == "control.rejected"][-1]
     held = node.tracker.q.copy()
-    node.tokens[index] = driver.declare_liveliness(keys.alive(lost, node.rig.hubo.name if lost == "hubo" else node.rig.mocap.name))
+    # the lost peer back (a bridge's link returned, or the supervisor restarted under its name)
+    node.tokens[index] = driver.declare_liveliness(keys.alive(lost, {"hubo": node.rig.hubo.name, "mocap": node.rig.mocap.name, "tool": "test"}[lost]))
     assert "solver.holding" in [e.kind for e in events][-2:]
-    for seq in range(11, 14):  # the bridge is back, its supervisor alive: the held joints are commanded again
+    for seq in range(11, 14):  # the rig is whole again: the held joints are commanded again
         _hand(driver, keys, seq)
     assert len(commands) == 8 and all(np.array_equal(c.q, held) for c in commands[5:]), "nothing may move after an interruption"
     assert node.mode == "idle"

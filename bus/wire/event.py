@@ -35,6 +35,11 @@ class EventKind:
     """The solver skipped hand samples that queued too long (detail: skipped since the last report, skipped_total)."""
     PEER_LOST = "peer.lost"
     PEER_FOUND = "peer.found"
+    PEER_SILENT = "peer.silent"
+    """A peer's heartbeat or stream has been silent longer than ``solver.peer_silent_s`` (detail: role, name,
+    silent_s, stream): a hung process or a stalled link; while the trial's supervisor is silent the arm holds."""
+    PEER_HEARD = "peer.heard"
+    """A silent peer is heard again (detail: role, name, silent_s: how long the silence lasted)."""
     TRIAL_INTERRUPTED = "trial.interrupted"
     """A process the trial needs was lost (detail: reason, lost {role, name}; task, trial when one ran):
     the solver stopped commanding and the session server records the trial as interrupted."""

@@ -91,6 +91,11 @@ KIND_SPECS: dict[str, KindSpec] = {
     "hubo.resume": KindSpec(("hubo",)),
     "peer.lost": KindSpec(ANY_ROLE, {"role": Field("str", required=True, choices=ROLES), "name": Field("str", required=True)}),
     "peer.found": KindSpec(ANY_ROLE, {"role": Field("str", required=True, choices=ROLES), "name": Field("str", required=True)}),
+    # a supervisor's heartbeat or a bridge's stream silent (a hung process or a stalled link), and heard again
+    "peer.silent": KindSpec(ANY_ROLE, {"role": Field("str", required=True, choices=ROLES), "name": Field("str", required=True),
+                                       "silent_s": Field("number", 0, 1e9, required=True), "stream": TEXT}),
+    "peer.heard": KindSpec(ANY_ROLE, {"role": Field("str", required=True, choices=ROLES), "name": Field("str", required=True),
+                                      "silent_s": Field("number", 0, 1e9, required=True), "stream": TEXT}),
     "payload.rejected": KindSpec(ANY_ROLE, {"key": TEXT, "reason": TEXT, "count": Field("int", 1, MAX_COUNT)}),
 }
 """The kinds consumers act on, with their senders and detail fields."""

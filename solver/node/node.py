@@ -25,9 +25,14 @@
   ``source``, ``<role>/<name>``, e.g. ``server/console``) are alive on the bus. When one of them is
   lost during a trial or a reset, the trial ends as ``trial.interrupted`` (with the lost peer) and the
   node stops commanding: the Hubo bridge's watchdog holds the arm. It commands again (the held joint
-  angles: nothing moves) when the lost bridge is back while the trial's supervisor is still alive
-  (``solver.holding``), or after the next accepted ``reset`` or ``start``; a lost supervisor leaves
-  it silent until then.
+  angles: nothing moves) once the bridges and the interrupted trial's supervisor are all alive again
+  (``solver.holding``: the arm follows again after a link's return, and stays where it is), or after
+  the next accepted ``reset`` or ``start``.
+- A hung peer is noticed before its lease expires (:mod:`bus.heartbeat`): while the supervisor's
+  heartbeat is silent for ``solver.peer_silent_s`` the trial (or reset) pauses, the arm holding
+  (``peer.silent`` and ``solver.hold``), and goes on when it is heard again (``peer.heard``,
+  ``solver.resume``, re-anchored: no jump); a silent robot/state raises ``peer.silent`` (an alarm only:
+  the bridge holds the arm itself when commands stop reaching it).
 Nothing received on the bus can raise out of the node: a bad payload is rejected with a reason.
 """
 
@@ -41,6 +46,7 @@ import numpy as np
 
 from bus import EventKind, HandSample, JointCommand, JointState, RigKeys, SolverState, TrialControl, now_ns
 from bus.clock_sync import ClockResponder
+from bus.heartbeat import HeartbeatWatch
 from bus.liveliness import LivelinessMonitor
 from bus.rate_limited_log import RateLimitedLog
 from bus.reporter import EventReporter
@@ -49,6 +55,7 @@ from bus.transport import Transport
 from solver.errors import SolverError
 from solver.mimicry import MimicryMapping
 from solver.node.input_lag import InputLagGuard
+from solver.node.peer_silence import PeerSilence
 from solver.node.trial_run import TrialRun
 from solver.robot import IkSolver, load_arm_model
 from solver.tool_tracker import ToolTracker
@@ -89,6 +96,7 @@ class SolverNode:
         self.command_seq = 0
         self.state_seq = 0
         self._last_hand_rx: float | None = None
+        self._last_state_rx: float | None = None
         self._last_hand_t_ns: int | None = None
         self._last_display = 0.0
         self._reset_target: np.ndarray | None = None
@@ -110,6 +118,11 @@ class SolverNode:
         self._interrupted_under: tuple[str, str] | None = None
         self.supervisor: tuple[str, str] | None = None
         """``(role, name)`` of the process that started the running trial or reset (it must stay alive)."""
+        self.heartbeats = HeartbeatWatch(transport, keys)
+        self.peer_silent_s = rig.solver.peer_silent_s
+        self._arm_silence = PeerSilence(("hubo", rig.hubo.name), "robot/state",
+                                        max(self.peer_silent_s, 3.0 / rig.hubo.state_rate_hz))
+        self._supervisor_silence: PeerSilence | None = None
         self.token = transport.declare_liveliness(keys.alive("solver", name))
         self._clock_responder = ClockResponder(transport, keys, self.source)
         self.monitor = LivelinessMonitor(transport, keys, self._peer_changed, report_source=self.source)
@@ -164,7 +177,10 @@ class SolverNode:
 
     def _on_robot_state(self, key: str, payload: bytes) -> None:
         state = self.reporter.decode(key, payload, JointState)  # every payload is checked: a bad one is reported
-        if state is None or self.mode != "waiting_for_robot":
+        if state is None:
+            return
+        self._last_state_rx = time.monotonic()
+        if self.mode != "waiting_for_robot":
             return
         with self._lock:
             if self.mode == "waiting_for_robot":
@@ -225,8 +241,9 @@ class SolverNode:
         self.run = None
         self.mode = "idle"
         self.commanding = False
-        lost = (detail.get("role"), detail.get("name"))
-        self._interrupted_under = self.supervisor if self.supervisor != lost else None
+        # Even a lost supervisor: once it is back (restarted under its name, or its link returned) the held
+        # joints are commanded again; nothing moves until it sends the next reset or start.
+        self._interrupted_under = self.supervisor
         self.supervisor = None
 
     # -- the watchdog thread: notices a silent mocap stream ----------------------------------------------
@@ -236,13 +253,46 @@ class SolverNode:
         return self
 
     def _watch(self) -> None:
-        while not self._stop.wait(self.stale_timeout_s / 4):
+        while not self._stop.wait(min(self.stale_timeout_s, self.peer_silent_s) / 4):
             with self._lock:
                 last = self._last_hand_rx
-                self._report_behind(time.monotonic())  # the count of a burst of skips that ended
-                if last is not None and time.monotonic() - last > self.stale_timeout_s:
+                now = time.monotonic()
+                self._report_behind(now)  # the count of a burst of skips that ended
+                if last is not None and now - last > self.stale_timeout_s:
                     # Nothing to publish on: the Hubo bridge's own watchdog holds the arm as well.
                     self._hold("mocap stream stale", publish=False)
+                self._watch_silence(now)
+
+    def _watch_silence(self, now: float) -> None:
+        """``peer.silent`` / ``peer.heard`` for the arm's robot/state and the supervisor's heartbeat (see the module docstring)."""
+        arm = self._arm_silence
+        self._report_silence(arm, arm.update(None if self._last_state_rx is None else now - self._last_state_rx))
+        sup = self.supervisor if self.mode in ("running", "resetting") else None
+        if sup is None or self._supervisor_silence is None or self._supervisor_silence.node != sup:
+            self._supervisor_silence = None if sup is None else PeerSilence(sup, "heartbeat", self.peer_silent_s)
+        if self._supervisor_silence is not None:
+            watch = self._supervisor_silence
+            change = watch.update(self.heartbeats.silent_for(sup))
+            self._report_silence(watch, change)
+            if change is not None and change[0] == "silent":
+                self._hold(f"supervisor {sup[0]}/{sup[1]} silent for {change[1]:.2f} s (no heartbeat)")
+
+    def _report_silence(self, watch: PeerSilence, change: tuple[str, float] | None) -> None:
+        if change is None:
+            return
+        what, silent_s = change
+        who = "/".join(watch.node)
+        if what == "silent":
+            self.reporter.event(EventKind.PEER_SILENT, f"{who} silent for {silent_s:.2f} s ({watch.stream}): hung, or its link stalled",
+                                level="warning", **watch.detail(silent_s))
+        else:
+            self.reporter.event(EventKind.PEER_HEARD, f"{who} heard again after {silent_s:.2f} s ({watch.stream})", **watch.detail(silent_s))
+
+    @property
+    def supervisor_silent(self) -> bool:
+        """True while the running trial's or reset's supervisor has been silent too long (the arm holds)."""
+        watch = self._supervisor_silence
+        return watch is not None and watch.silent and watch.node == self.supervisor
 
     def _on_sample(self, sample: HandSample, now: float) -> None:
         if self.mode in ("waiting_for_robot", "estopped"):
@@ -252,7 +302,8 @@ class SolverNode:
             dt = min(max((sample.t_ns - self._last_hand_t_ns) * 1e-9, 1e-4), self.nominal_dt)
         self._last_hand_t_ns = sample.t_ns
         if self.mode == "resetting":
-            self._reset_step(dt)
+            if not self.supervisor_silent:  # a silent supervisor pauses the reset where it is
+                self._reset_step(dt)
             self._publish_command(sample)
             return
         if self.mode != "running" or self.run is None:
@@ -265,6 +316,10 @@ class SolverNode:
             return
         if self.lag_guard.is_late(sample.t_ns, now_ns(), now):
             self._skipped(now)
+            return
+        if self.supervisor_silent:  # the hold was reported by the watchdog thread; resumed below once heard
+            self.run.unanchor()
+            self._publish_command(sample)
             return
         if self.held_reason is not None:
             self.reporter.event("solver.resume", f"resuming after: {self.held_reason}", reason=self.held_reason)
@@ -441,6 +496,7 @@ class SolverNode:
         for sub in self._subs:
             sub.close()
         self.monitor.close()
+        self.heartbeats.close()
         self._clock_responder.close()
         self.token.close()
         self._pub_cmd.close()

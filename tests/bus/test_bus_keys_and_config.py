@@ -23,6 +23,8 @@ def test_rig_keys_layout():
     assert keys.events == "sdc/lab-1/events"
     assert keys.alive("hubo", "arm") == "sdc/lab-1/alive/hubo/arm"
     assert keys.parse_alive("sdc/lab-1/alive/mocap/hand") == ("mocap", "hand")
+    assert keys.heartbeat("server", "console") == "sdc/lab-1/heartbeat/server/console"
+    assert keys.parse_heartbeat("sdc/lab-1/heartbeat/server/console") == ("server", "console")
     assert keys.delivery(keys.robot_state).reliable is False
     assert keys.delivery("robot/command").reliable is False  # never BLOCK on the control path (issue 11)
     assert keys.delivery("trial/control").reliable is True
@@ -43,6 +45,10 @@ def test_bad_roles_and_alive_keys():
         keys.alive("robot", "arm")
     with pytest.raises(KeyExprError, match="not a liveliness key"):
         keys.parse_alive("sdc/y/alive/hubo/arm")
+    with pytest.raises(KeyExprError, match="not a heartbeat key"):
+        keys.parse_heartbeat("sdc/x/heartbeat/server/console/extra")
+    with pytest.raises(KeyExprError, match="unknown role"):
+        keys.heartbeat("nobody", "x")
 
 
 @pytest.mark.parametrize(

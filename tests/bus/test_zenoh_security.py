@@ -57,7 +57,13 @@ def test_usrpwd_refuses_a_peer_and_gives_the_router_the_dictionary(tmp_path):
 def _puts(acl, role):
     policy = next(p for p in acl["policies"] if p["subjects"] == [role])
     rules = {r["id"]: r for r in acl["rules"]}
-    return sorted(k for rid in policy["rules"] for k in rules[rid]["key_exprs"] if "put" in rules[rid]["messages"] and "/clock/" not in k)
+    return sorted(k for rid in policy["rules"] for k in rules[rid]["key_exprs"] if "put" in rules[rid]["messages"] and "/clock/" not in k and "/heartbeat/" not in k)
+
+
+def _heartbeats(acl, role):
+    policy = next(p for p in acl["policies"] if p["subjects"] == [role])
+    rules = {r["id"]: r for r in acl["rules"]}
+    return sorted(k for rid in policy["rules"] for k in rules[rid]["key_exprs"] if "put" in rules[rid]["messages"] and "/heartbeat/" in k)
 
 
 def test_the_access_list_gives_each_role_only_its_own_streams():
@@ -68,6 +74,8 @@ def test_the_access_list_gives_each_role_only_its_own_streams():
     assert _puts(acl, "server") == ["sdc/lab/events", "sdc/lab/mocap/gizmo", "sdc/lab/trial/control"]
     assert _puts(acl, "mocap") == ["sdc/lab/events", "sdc/lab/mocap/hand"]
     assert _puts(acl, "tool") == []
+    for role in ("solver", "hubo", "server", "mocap", "console", "tool"):  # its own heartbeat only: no forged "still alive"
+        assert _heartbeats(acl, role) == [f"sdc/lab/heartbeat/{role}/*"], role
     # the simulated participant presses the gripper button on trial/control: only on a synthetic rig
     assert "sdc/lab/trial/control" in _puts(access_control(rig_config_from_dict({"name": "lab", "mocap": {"backend": "synthetic"}})), "mocap")
     subjects = {s["id"]: s for s in acl["subjects"]}

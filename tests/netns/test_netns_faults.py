@@ -134,10 +134,6 @@ def test_the_robot_link_down_2_s_mid_trial(mutual):
 
 
 @pytest.mark.timeout(150)
-@pytest.mark.xfail(strict=True, reason=(
-    "the solver, cut off for 5 s, loses every peer including the trial's supervisor (liveliness lease 1 s) and "
-    "by design (main: a lost supervisor leaves it silent until a reset) commands nothing once the link is back: "
-    "the arm follows again only through the next reset and trial (measured 1.2 s after the link's return)"))
 def test_the_solver_link_down_5_s_mid_trial(mutual):
     _assert_outage(_outage(mutual, "solver", 5.0, "solver-link-down-5s"))
 
@@ -149,12 +145,7 @@ def _first_alarm(rig: FaultRig, since: float, about: str) -> float | None:
     return min(times) - since if times else None
 
 
-NOTICED_AT_THE_LEASE = pytest.mark.xfail(strict=True, reason=(
-    "a stopped (SIGSTOP) process is noticed only when its liveliness lease (1 s) expires; nothing watches its "
-    "stream or heartbeat faster, so the first alarm comes after ~0.9-1.0 s, not 0.2 s"))
-FAULTS = [("kill-9", h) for h in ("solver", "hubo", "mocap", "server")] + [
-    ("sigstop-2s", "solver"), pytest.param("sigstop-2s", "hubo", marks=NOTICED_AT_THE_LEASE),
-    ("sigstop-2s", "mocap"), pytest.param("sigstop-2s", "server", marks=NOTICED_AT_THE_LEASE)]
+FAULTS = [(how, h) for how in ("kill-9", "sigstop-2s") for h in ("solver", "hubo", "mocap", "server")]
 
 
 @pytest.mark.timeout(200)
@@ -181,7 +172,9 @@ def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(
         mutual.spawn(host).wait_ready(120)
     result_interrupted = None if (how, host) == ("kill-9", "server") else mutual.trial_result(after, 60)
     rejoin = mutual.reset()  # the whole rig moves the arm again, the process back (restarted after kill -9)
+    solver_hold = [r["t"] - t_fault for r in mutual.recorded("server") if r["k"] == "event" and r["kind"] == "solver.hold" and r["t"] >= t_fault]
     numbers = {"alarm_after_s": alarm, "held_after_s": None if held is None else held["t"] - t_fault,
+               "solver_hold_after_s": min(solver_hold) if solver_hold else None,
                "interrupted_trial": result_interrupted and result_interrupted.get("end"), "rejoined": rejoin.get("end"),
                "max_step_over_limit": max_step_ratio([s for s in states if s["t"] <= t_fault + 3.0])}
     report(f"{how}-{host}", numbers)
