@@ -334,6 +334,17 @@ class _Sender:
 
 REBUILD_MIN_INTERVAL_S = 2.0
 """At most one session rebuild per this many seconds (s)."""
+TOKEN_HANDOVER_S = 0.1
+"""A rebuild keeps the old session this long after the new one has declared the tokens (s), so every peer
+has the new declaration before the old one's undeclaration reaches it over its other link."""
+
+
+def _linked(session) -> int:
+    """How many peers and routers ``session`` has a transport to."""
+    try:
+        return len(list(session.info.peers_zid())) + len(list(session.info.routers_zid()))
+    except Exception:  # noqa: BLE001 - a closed session
+        return 0
 
 
 class ZenohTransport(Transport):
@@ -363,8 +374,15 @@ class ZenohTransport(Transport):
       (the side that reconnected cannot know whether the other kept its stale face) and when a
       misrouted sample is seen. The peer then meets a new id: fresh faces on both sides.
       ``rebuilds`` counts them. A liveliness watch reports gone only the tokens the new session does
-      not see again within a lease; other processes see this one's tokens go and come back (a trial
-      that needs this process is interrupted).
+      not see again within a lease. Make before break: a connect-only bridge session, linked to as
+      many peers as the old one (at most a lease), declares the tokens first; the old session closes,
+      the new one opens and declares everything, and the bridge closes once the new one is linked
+      (:data:`TOKEN_HANDOVER_S` after each step). Zenoh counts a token key declared by two sessions
+      once, so the other processes see no gap (they saw this process's tokens go and come back, which
+      interrupted a trial that needed it, when a link that returned led only to a side tool). A
+      sample is never delivered twice: subscriptions live on one session at a time. Where the bridge
+      can reach nobody but this process (the single-host default, whose rendezvous port this process
+      may hold) the others still see the tokens go and come back.
     """
 
     def __init__(
@@ -389,6 +407,7 @@ class ZenohTransport(Transport):
         self._rebuild_lock = threading.Lock()
         self._last_rebuild = -1e9
         self._lost_peers: set[str] = set()
+        self._bridge_tokens: list = []
         self._tags: dict[str, bytes] = {}
         self.misrouted = 0
         """Samples dropped because their key tag did not match the key they arrived on."""
@@ -411,6 +430,30 @@ class ZenohTransport(Transport):
             raise TransportError(f"cannot open a Zenoh {self.mode} (listen {listen}, connect {connect}): {exc}") from None
         self._transport_events = session.info.declare_transport_events_listener(self._on_transport_event)
         return session
+
+    def _bridge(self, token_keys: list[str], count: int):
+        """A connect-only session holding ``token_keys`` while the real one is rebuilt (None if it cannot open).
+
+        Connect-only: the old session still holds the listen endpoints (a new session could not bind them
+        and would run without its listener). Linked to ``count`` peers at most a lease, then the tokens,
+        then :data:`TOKEN_HANDOVER_S` for their declarations to arrive everywhere."""
+        settings = self.settings.model_copy(update={"listen": []})
+        try:
+            bridge = zenoh.open(build_config(settings, self._liveliness, mode=self.mode, base_dir=self._base_dir, security=self._security))
+        except Exception:  # noqa: BLE001 - the rebuild goes on without one: the others see the tokens go and come back
+            log.warning("bus: no bridge session for the rebuild; other processes will see this one's tokens go and come back", exc_info=True)
+            return None
+        self._wait_linked(bridge, count)
+        # kept referenced: zenoh-python undeclares a token its Python object is dropped with
+        self._bridge_tokens = [bridge.liveliness().declare_token(key) for key in token_keys]
+        time.sleep(TOKEN_HANDOVER_S)
+        return bridge
+
+    def _wait_linked(self, session, count: int) -> None:
+        """Until ``session`` is linked to ``count`` peers and routers, at most one lease."""
+        deadline = time.monotonic() + self._liveliness.lease_s
+        while _linked(session) < count and time.monotonic() < deadline:
+            time.sleep(0.01)
 
     def _open_again(self, reason: str):
         """A new session for a rebuild, tried until it opens (a client's router may be away again):
@@ -485,6 +528,9 @@ class ZenohTransport(Transport):
                 with self._lock:
                     handles = list(self._handles)
                     old = self.session
+                    linked_before = _linked(old)
+                    keys = [h.key for h in handles if isinstance(h, _ZToken)]
+                    bridge = self._bridge(keys, linked_before) if keys else None  # make before break: class docstring
                     try:
                         old.close()
                     except Exception:  # noqa: BLE001 - already closing
@@ -496,6 +542,11 @@ class ZenohTransport(Transport):
                             handle.expect_history(self._liveliness.lease_s)
                     for handle in handles:
                         handle._redeclare(self.session)
+                if bridge is not None:
+                    self._wait_linked(self.session, linked_before)
+                    time.sleep(TOKEN_HANDOVER_S)
+                    bridge.close()
+                    self._bridge_tokens = []
                 self.rebuilds += 1
             finally:
                 self._rebuilding = False

@@ -58,3 +58,20 @@ def test_a_rebuilt_session_keeps_its_declarations_and_reports_no_live_peer_gone(
     assert changes.snapshot() == [("sdc/t/alive/hubo/arm", True)], "a live token was reported gone across the rebuild"
     token.close()
     assert wait_until(lambda: ("sdc/t/alive/hubo/arm", False) in changes.snapshot(), 5.0)
+
+
+def test_a_process_that_rebuilds_its_session_never_looks_gone_to_the_others(pair):
+    """Make before break: the new session declares the tokens before the old one closes, so a watcher
+    elsewhere sees no gap (a console rebuilt because a side tool's link came back interrupted the trial)."""
+    a, b = pair
+    token = a.declare_liveliness("sdc/t/alive/server/console")
+    changes = Recorder()
+    b.watch_liveliness("sdc/t/alive/**", changes)
+    assert wait_until(lambda: ("sdc/t/alive/server/console", True) in changes.snapshot(), 10.0)
+    for n in range(1, 3):
+        a.rebuild("test")
+        assert a.rebuilds == n
+        time.sleep(0.5)
+    assert changes.snapshot() == [("sdc/t/alive/server/console", True)], "the rebuilt process was seen gone and back"
+    token.close()
+    assert wait_until(lambda: ("sdc/t/alive/server/console", False) in changes.snapshot(), 5.0), "its token stays one token"
