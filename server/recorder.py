@@ -264,7 +264,7 @@ class TrialRecorder:
             suffix = key
         spec = BUS_CHANNELS.get(suffix)
         if spec is None:
-            if suffix.startswith("alive/"):
+            if suffix.startswith(("alive/", "heartbeat/")):  # liveliness signals, not data
                 return
             self._write(raw_channel(suffix), log_time, raw_message(key, payload), log_time)
             return

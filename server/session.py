@@ -67,6 +67,8 @@ RIG_EDGE_HIT = "edge.hit"
 """Event kind the rig (solver node) publishes for an edge hit (stirring)."""
 RIG_TRIAL_INTERRUPTED = "trial.interrupted"
 """Event kind the solver publishes when a process the trial needs was lost (it stopped commanding)."""
+RIG_TRIAL_COMPLETED = "trial.completed"
+"""Event kind the solver publishes when its task machine completed every segment (detail: segments, edge_hits)."""
 
 SERVER_EVENT_KINDS = ("trial.countdown", "trial.start", "trial.segment", "trial.edge_hit", "trial.stop",
                       "trial.timeout", "trial.fail", "trial.abort", "trial.estop", "trial.note", "trial.interrupted",
@@ -79,6 +81,17 @@ SERVER_EVENT_KINDS = ("trial.countdown", "trial.start", "trial.segment", "trial.
 ``found_after_restart`` True when :meth:`Session.open` found the trial after a crash."""
 
 RecorderFactory = Callable[[Path, dict], TrialRecorder]
+
+
+def _int(value) -> int | None:
+    """``value`` if it is a JSON integer (not a bool), else None."""
+    return value if isinstance(value, int) and not isinstance(value, bool) else None
+
+
+def _same_trial(a: "_Active", event: Event) -> bool:
+    """Whether a rig event that names a task and trial number is about the trial in progress."""
+    task, trial = event.detail.get("task"), _int(event.detail.get("trial"))
+    return (task is None or task == a.info.task) and (trial is None or trial == a.info.number)
 
 
 @dataclass
@@ -95,6 +108,8 @@ class _Active:
     finish_s: float | None = None
     practice_segments: int = 0
     """Segments the rig completed during a per-task practice (they restart; stored as events only)."""
+    rig_edge_hits: int = 0
+    """Edge hits the rig reported (its cumulative ``hits``): a gap in them is an event that never arrived."""
 
 
 class Session:
@@ -594,7 +609,7 @@ class Session:
             raise TrialStateError(f"cannot {what} in {a.info.label}: it is {a.state.value}, control has not started")
         return a
 
-    def _segment(self, source: str, at: float, segment: int | None) -> TrialInfo:
+    def _segment(self, source: str, at: float, segment: int | None, *, inferred: str | None = None) -> TrialInfo:
         a = self._running_for("mark a segment", at)
         total = a.info.segments_total
         if total == 0:
@@ -610,22 +625,24 @@ class Session:
         if a.segments == total:
             a.finish_s = t
         self._trial_event(a, "trial.segment", source, t, {"segment": index, "name": name, "completed": a.segments,
-                                                          "total": total})
-        self._event("trial.segment", at, f"{a.info.label}: segment {index + 1}/{total} '{name}' complete ({source})",
-                    segment=index, name=name, source_of_mark=source, trial_time_s=t)
+                                                          "total": total, **({"inferred": inferred} if inferred else {})})
+        self._event("trial.segment", at, f"{a.info.label}: segment {index + 1}/{total} '{name}' complete ({source}"
+                    + (f"; {inferred})" if inferred else ")"), level="warning" if inferred else "info",
+                    segment=index, name=name, source_of_mark=source, trial_time_s=t, **({"inferred": inferred} if inferred else {}))
         if a.segments == total and self.auto_complete:
             return self._end(TrialState.COMPLETED, "all segments complete", at)
         return a.info
 
-    def _edge_hit(self, source: str, at: float) -> TrialInfo:
+    def _edge_hit(self, source: str, at: float, *, inferred: str | None = None) -> TrialInfo:
         a = self._running_for("mark an edge hit", at)
         if self.study.task(a.info.task).edge_band is None:
             raise TrialStateError(f"cannot mark an edge hit in {a.info.label}: task {a.info.task} has no edge band")
         t = a.timer.elapsed(at)
         a.edge_hits += 1
-        self._trial_event(a, "trial.edge_hit", source, t, {"count": a.edge_hits})
-        self._event("trial.edge_hit", at, f"{a.info.label}: edge hit {a.edge_hits} ({source})", count=a.edge_hits,
-                    source_of_mark=source, trial_time_s=t)
+        extra = {"inferred": inferred} if inferred else {}
+        self._trial_event(a, "trial.edge_hit", source, t, {"count": a.edge_hits, **extra})
+        self._event("trial.edge_hit", at, f"{a.info.label}: edge hit {a.edge_hits} ({source}{'; ' + inferred if inferred else ''})",
+                    level="warning" if inferred else "info", count=a.edge_hits, source_of_mark=source, trial_time_s=t, **extra)
         return a.info
 
     def _practice_event(self, a: _Active, event: Event, source: str, at: float) -> None:
@@ -810,7 +827,7 @@ class Session:
             event = Event.from_bytes(payload)
         except Exception:  # noqa: BLE001 - the recorder counts malformed payloads
             return
-        if event.kind in (RIG_SEGMENT_COMPLETE, RIG_EDGE_HIT, RIG_TRIAL_INTERRUPTED) and event.source != self.source:
+        if event.kind in (RIG_SEGMENT_COMPLETE, RIG_EDGE_HIT, RIG_TRIAL_INTERRUPTED, RIG_TRIAL_COMPLETED) and event.source != self.source:
             self._rig_events.put((self.clock.now(), event))
 
     def _drain_rig_events(self) -> None:
@@ -836,12 +853,28 @@ class Session:
                 continue
             try:
                 if event.kind == RIG_SEGMENT_COMPLETE:
-                    seg = event.detail.get("segment")
-                    self._segment(source, at, seg if isinstance(seg, int) and not isinstance(seg, bool) else None)
+                    seg = _int(event.detail.get("segment"))
+                    if seg is not None:
+                        self._catch_up_segments(a, source, at, seg, f"segment {seg}")
+                    self._segment(source, at, seg)
+                elif event.kind == RIG_TRIAL_COMPLETED:
+                    if _same_trial(a, event):
+                        self._catch_up_segments(a, source, at, _int(event.detail.get("segments")) or 0, "the trial's completion")
                 else:
+                    hits = _int(event.detail.get("hits"))
+                    for _ in range(max(0, (hits or 0) - a.rig_edge_hits - 1)):
+                        self._edge_hit(source, at, inferred=f"the rig's count reached {hits}: an edge.hit event never arrived")
+                    a.rig_edge_hits = max(a.rig_edge_hits + 1, hits or 0)
                     self._edge_hit(source, at)
             except TrialStateError as exc:
                 log.warning("rig event %s not applied: %s", event.kind, exc)
+
+    def _catch_up_segments(self, a: _Active, source: str, at: float, upto: int, seen: str) -> None:
+        """The rig completed segments up to ``upto`` (exclusive) but their events never arrived (a link outage,
+        a dropped misrouted sample): the rig's task machine is the authority, so they are marked now, each
+        flagged ``inferred`` in its trial event, instead of the trial waiting for them until its time limit."""
+        while a.segments < min(upto, a.info.segments_total):
+            self._segment(source, at, a.segments, inferred=f"the rig's segment.complete for it never arrived; inferred from {seen}")
 
     def _recover_interrupted(self) -> list[TrialInfo]:
         rows = self.db.query("SELECT * FROM trials WHERE state IN ('pending', 'countdown', 'running')")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 import queue
 import threading
 
@@ -61,3 +63,12 @@ def test_an_interrupted_trial_ends_the_wait_and_says_why():
     assert waits[-1] == study.model.trial_time_limit_s
     assert result["time_s"] < study.model.trial_time_limit_s / 2
     assert any("interrupted (hubo/arm lost)" in line for line in lines), lines
+
+
+@pytest.mark.parametrize("flags", [["--trials", "1,2"], ["--task", "stirring", "--condition", "svf"]])
+def test_headless_only_flags_without_headless_are_refused_naming_them(flags, capsys):
+    from sdc.cli import main
+
+    assert main(["demo", *flags]) == 2  # they were silently ignored and the console started
+    err = capsys.readouterr().err
+    assert all(f in err for f in flags if f.startswith("--")) and "only apply with --headless" in err

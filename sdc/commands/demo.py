@@ -27,15 +27,19 @@ def register(subparsers) -> argparse.ArgumentParser:
     from sdc.commands.console import add_console_arguments
 
     parser.add_argument("--headless", action="store_true", help="no console: run the trials and print them")
-    parser.add_argument("--task", default="toy_on_peg", help="--headless: task (default toy_on_peg)")
-    parser.add_argument("--condition", default="sdc", help="--headless: condition (default sdc)")
-    parser.add_argument("--trials", default="1,2,3,4,5,6", help="--headless: comma-separated trial numbers (default all six)")
+    parser.add_argument("--task", help="--headless only: task (default toy_on_peg)")
+    parser.add_argument("--condition", help="--headless only: condition (default sdc)")
+    parser.add_argument("--trials", help="--headless only: comma-separated trial numbers (default all six)")
     parser.add_argument("--seed", type=int, default=1, help="simulated participant's seed")
     parser.add_argument("--zenoh-port", type=int, default=7447, help="loopback rendezvous port (default 7447)")
     add_study_argument(parser)
     add_console_arguments(parser, data_default="data/demo-session")
     parser.set_defaults(func=_run)
     return parser
+
+
+HEADLESS_DEFAULTS = {"task": "toy_on_peg", "condition": "sdc"}
+"""What ``sdc demo --headless`` runs when not told (and every trial of the task)."""
 
 
 def _parse_trials(text: str, n: int) -> list[int]:
@@ -66,7 +70,14 @@ def _run(args) -> int:
 
     study = load_study(args.study)
     if not args.headless:
+        given = [f"--{name}" for name in ("task", "condition", "trials") if getattr(args, name) is not None]
+        if given:  # they were silently ignored: the console chooses participant, condition and trial in the browser
+            raise ValueError(f"{', '.join(given)} only apply with --headless; without it the console's browser page "
+                             "chooses the participant, condition and trial")
         return _run_console(args)
+    args.task = args.task or HEADLESS_DEFAULTS["task"]
+    args.condition = args.condition or HEADLESS_DEFAULTS["condition"]
+    args.trials = args.trials or ",".join(str(n) for n in range(1, study.model.trials_per_task + 1))
     study.task(args.task)
     study.trial_setting(args.condition, 1)
     trials = _parse_trials(args.trials, study.model.trials_per_task)

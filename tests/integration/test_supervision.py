@@ -21,7 +21,7 @@ import pytest
 
 from bus import TrialControl
 from bus.liveliness import LivelinessMonitor
-from helpers import free_port
+from helpers import LineReader, free_port
 from sdc.supervisor import Supervisor
 from test_rig import Bus
 
@@ -43,7 +43,8 @@ def test_kill_9_mid_trial_interrupts_it_the_arm_holds_and_a_restarted_process_re
         server = subprocess.Popen([sys.executable, str(CHILD), str(port), "lab", "stirring"], stdout=subprocess.PIPE, text=True,
                                   env={**os.environ})
         try:
-            assert server.stdout.readline().strip() == "started"
+            first = LineReader(server.stdout).wait_for("", 60)  # a hung child fails here, not at the test's timeout
+            assert first is not None and first.strip() == "started", first
             time.sleep(1.0)  # the trial runs: the arm follows the simulated hand
             pid = server.pid if victim == "server" else children[victim].process.pid
             t_kill = time.monotonic()

@@ -21,6 +21,7 @@ def test_every_stream_and_event_is_recorded_with_json_schemas(tmp_path):
         for key, payload in one_of_each(KEYS).items():
             transport.publish(key, payload)
             clock.advance(0.01)
+        transport.publish(KEYS.heartbeat("server", "console"), b'{"seq": 1}')  # a liveliness signal: not recorded
         rec.record_event(Event(kind="trial.start", source="server/session"))
     expected = {"/mocap/hand", "/mocap/gizmo", "/robot/command", "/robot/state", "/solver/state",
                 "/trial/control", "/events", "/server/events"}

@@ -185,3 +185,70 @@ def test_rig_events_mark_segments_and_the_server_tells_the_rig(tmp_path):
         assert t.finish_s == pytest.approx(2.0 * t.segments_total)
         assert {e["source"] for e in s.trial_events(t.id)} == {"rig:solver/main"}
         assert controls[-1].action == "stop"
+
+
+def _rig_session(tmp_path, name):
+    hub = MemoryHub()
+    clock = FakeClock()
+    rig, server_bus = MemoryTransport(hub), MemoryTransport(hub)
+    s = Session.create(tmp_path / name, seed=5, clock=clock, transport=server_bus, practice="none")
+    s.register_participant("P01")
+    return s, rig, clock
+
+
+def test_segment_events_lost_on_the_way_are_inferred_from_the_next_one_and_the_trial_completes(tmp_path):
+    """A lost segment.complete (a link outage, a dropped misrouted sample) made every later one refused
+    ("segment 1 ... segment 0 is the current one"): the trial ran to its time limit although the person
+    had finished it. The rig's task machine is the authority: the missing ones are marked, flagged inferred."""
+    s, rig, clock = _rig_session(tmp_path, "lost")
+    with s:
+        info = s.start("P01")
+        clock.advance(5)
+        s.tick()
+        total = info.segments_total
+        assert total >= 2
+        clock.advance(2)
+        rig.publish("sdc/default/events", Event(kind=RIG_SEGMENT_COMPLETE, source="solver/main", detail={"segment": 1}).to_bytes())
+        s.tick()
+        assert s.active_trial.segments_completed == 2
+        clock.advance(2)  # the last segment's own event is lost too; the rig's trial.completed arrives
+        rig.publish("sdc/default/events", Event(kind="trial.completed", source="solver/main",
+                                                detail={"task": info.task, "trial": info.number, "segments": total}).to_bytes())
+        s.tick()
+        t = s.trials("P01")[0]
+        assert t.state == TrialState.COMPLETED and t.segments_completed == total
+        events = [e for e in s.trial_events(t.id) if e["kind"] == "trial.segment"]
+        inferred = [e["detail"]["segment"] for e in events if "inferred" in e["detail"]]
+        assert inferred == [0] + list(range(2, total)), events
+
+
+def test_a_completion_for_another_trial_or_a_stale_segment_changes_nothing(tmp_path):
+    s, rig, clock = _rig_session(tmp_path, "other")
+    with s:
+        info = s.start("P01")
+        clock.advance(5)
+        s.tick()
+        rig.publish("sdc/default/events", Event(kind="trial.completed", source="solver/main",
+                                                detail={"task": info.task, "trial": info.number + 1, "segments": 3}).to_bytes())
+        rig.publish("sdc/default/events", Event(kind=RIG_SEGMENT_COMPLETE, source="solver/main", detail={"segment": 0}).to_bytes())
+        rig.publish("sdc/default/events", Event(kind=RIG_SEGMENT_COMPLETE, source="solver/main", detail={"segment": 0}).to_bytes())
+        s.tick()
+        assert s.active_trial.segments_completed == 1 and s.active_trial.state == TrialState.RUNNING
+
+
+def test_edge_hits_lost_on_the_way_are_inferred_from_the_rigs_count(tmp_path):
+    s, rig, clock = _rig_session(tmp_path, "edges")
+    with s:
+        while s.next_slot("P01").task != "stirring":
+            run_trial_to_end(s, clock, "P01")
+        s.start("P01")
+        clock.advance(5)
+        s.tick()
+        s.mark_edge_hit()  # the experimenter's own mark is not the rig's count
+        for hits in (1, 4):  # hits 2 and 3 never arrived
+            rig.publish("sdc/default/events", Event(kind=RIG_EDGE_HIT, source="solver/main", detail={"hits": hits}).to_bytes())
+        s.tick()
+        a = s.active_trial
+        assert a.edge_hits == 5
+        inferred = [e for e in s.trial_events(a.id) if e["kind"] == "trial.edge_hit" and "inferred" in e["detail"]]
+        assert len(inferred) == 2
