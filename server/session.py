@@ -849,7 +849,8 @@ class Session:
                 continue
             source = f"rig:{event.source}" if event.source else "rig"
             if a.info.kind == "practice":
-                self._practice_event(a, event, source, at)
+                if event.kind != RIG_TRIAL_COMPLETED:  # a practice is never completed by the rig
+                    self._practice_event(a, event, source, at)
                 continue
             try:
                 if event.kind == RIG_SEGMENT_COMPLETE:

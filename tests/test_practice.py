@@ -130,7 +130,9 @@ def test_the_session_sends_practice_as_practice_and_stores_its_segments(tmp_path
                                            detail={"segment": 0, "name": f"seg {k}"}).to_bytes())
             clock.advance(1.0)
             s.tick()
-        assert s.active_trial is not None  # practice goes on
+        hub.publish(keys.events, Event(kind="trial.completed", source="solver/main", detail={"trial": 0, "segments": 3}).to_bytes())
+        s.tick()
+        assert s.active_trial is not None  # practice goes on (a rig's completion does not end it, nor is it stored)
         clock.advance(240)
         s.tick()
         ended = s.trial(info.id)
