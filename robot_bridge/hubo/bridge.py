@@ -33,7 +33,7 @@ from bus.transport import Transport
 from robot_bridge.fixed_rate import BackgroundLoop, FixedRate
 from robot_bridge.hubo.backends.backend import HuboBackend
 from robot_bridge.hubo.errors import DeviceError, HuboError
-from robot_bridge.hubo.freshness import Freshness
+from robot_bridge.hubo.freshness import MAX_UNCERTAINTY_S, Freshness
 from robot_bridge.hubo.limits import JointLimits
 from robot_bridge.hubo.safety import SafetyFilter
 
@@ -119,7 +119,13 @@ class HuboBridge(BackgroundLoop):
                                 offset_s=judgement.offset_s)
         if judgement.offset_s is None:
             return None, judgement.message
-        return (self.clock_ns() - command.t_ns) / 1e9 + judgement.offset_s, None  # t_ns - offset is its time on this clock
+        age_s = (self.clock_ns() - command.t_ns) / 1e9 + judgement.offset_s  # t_ns - offset is its time on this clock
+        if age_s < -MAX_UNCERTAINTY_S:
+            # From the future beyond what the offset's uncertainty allows: the offset taken is wrong (an unmeasured
+            # stamper on another machine, or a clock step since the last ping), so no age can be judged by it.
+            return None, (f"refused: the command is stamped {-age_s:.3f} s ahead of this clock ({judgement.message}); "
+                          "synchronise the rig's clocks (chrony/NTP); the mocap bridge answers clock pings so its offset is measured")
+        return age_s, None
 
     def _on_command(self, key: str, payload: bytes) -> None:
         try:

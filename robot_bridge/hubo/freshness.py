@@ -13,7 +13,10 @@ exchange (:class:`bus.clock_sync.ClockProbe`) and judges
 - Uncertainty above :data:`MAX_UNCERTAINTY_S` (a slow or congested link): the age cannot be judged
   within the watchdog window, every command is refused (``hubo.clock``, error) until it can.
 - No answer yet (the mocap process answers no pings, e.g. a test's stand-in): the clocks are taken to
-  agree (same host) and that is reported once (``hubo.clock``, warning).
+  agree (same host) and that is reported once (``hubo.clock``, warning). A clock behind this one then
+  makes every command look stale (refused: safe); one ahead would make stale commands look young, so a
+  command stamped more than :data:`MAX_UNCERTAINTY_S` in the future is refused with the reason (in
+  every state: with a measured offset it means a clock step since the last ping).
 """
 
 from __future__ import annotations

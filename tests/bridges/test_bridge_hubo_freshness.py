@@ -83,3 +83,30 @@ def test_a_restarted_sender_whose_seq_starts_over_is_followed_after_its_token_co
     _send(t, np.full(7, 0.3), 1)
     assert wait_until(lambda: JointState.from_bytes(states.snapshot()[-1][1]).command_seq == 1, 2.0)
     token.close()
+
+
+def test_a_stamper_that_answers_no_pings_with_a_clock_ahead_is_refused_not_taken_as_young():
+    """No clock answer: the offset is taken as 0. A clock 3 s ahead then made a 2.5 s old command look
+    0.5 s in the future, and it was followed; a stamp from the future is refused, naming why."""
+    hub = MemoryHub()
+    bridge_side, test_side = MemoryTransport(hub), MemoryTransport(hub)
+    states, events = Recorder(), Recorder()
+    test_side.subscribe(KEYS.robot_state, states)
+    test_side.subscribe(KEYS.events, events)
+    bridge = HuboBridge(bridge_side, KEYS, SimHubo(LIMITS, np.zeros(7), time_constant_s=0.02), LIMITS, name="arm").start()
+    try:
+        for seq in range(1, 6):
+            test_side.publish(KEYS.robot_command, JointCommand(seq=seq, t_ns=now_ns(), q=np.full(7, 0.2)).to_bytes())  # same clock
+            time.sleep(0.005)
+        assert wait_until(lambda: JointState.from_bytes(states.snapshot()[-1][1]).command_seq == 5, 2.0)
+        stale_but_ahead = now_ns() + AHEAD_NS - int(2.5e9)
+        test_side.publish(KEYS.robot_command, JointCommand(seq=6, t_ns=stale_but_ahead, q=np.full(7, -0.9)).to_bytes())
+        time.sleep(0.05)
+        latest = JointState.from_bytes(states.snapshot()[-1][1])
+        assert latest.command_seq == 5 and np.all(latest.q > 0), "followed a command stamped by a clock ahead of this one"
+        rejected = [e for e in map(Event.from_bytes, (p for _, p in events.snapshot())) if e.kind == "payload.rejected"]
+        assert rejected and "ahead of this clock" in rejected[-1].detail["reason"] and "answers no clock pings" in rejected[-1].detail["reason"]
+    finally:
+        bridge.close()
+        bridge_side.close()
+        test_side.close()

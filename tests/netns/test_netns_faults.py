@@ -189,6 +189,71 @@ def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(
         "the arm did not follow the rig again"
 
 
+def _session_trial(srv, fault=None) -> tuple[dict, float | None]:
+    """One trial through the session server: ``fault()`` (returns its time) 1 s into control; the result and fault time."""
+    n = len(srv.lines)
+    srv.send("trial")
+    assert srv.wait_line(lambda l: l.startswith(("started", "{")), 90, after=n) is not None, srv.lines[-10:]
+    t_fault = None
+    if fault is not None:
+        time.sleep(1.0)
+        t_fault = fault()
+    line = srv.wait_line(lambda l: l.startswith("{"), 150, after=n)
+    assert line is not None, srv.lines[-10:]
+    return json.loads(line), t_fault
+
+
+@pytest.mark.timeout(400)
+def test_the_consoles_session_server_records_a_lost_rig_process_and_runs_on_once_it_is_back(mutual, tmp_path):
+    """The real server code (Session, RigSupervision, RigLink, as ``sdc console`` wires them) in place of the
+    headless driver: a trial interrupted by a kill -9 of the solver and by a SIGSTOP of the Hubo bridge is
+    recorded ``interrupted`` (with the lost process) and its slot offered again; with the processes back a
+    trial completes."""
+    mutual.procs["server"].stop()  # the session server takes the server host's address
+    argv = [sys.executable, str(Path(__file__).parent / "session_server.py"), "--data", str(tmp_path / "session"),
+            *mutual.bus_args("server")]
+    srv = mutual.lab.spawn("server", "session-server", argv, marker="ready").wait_ready(120)
+    try:
+        numbers = {}
+        for how, victim in (("kill-9", "solver"), ("sigstop-2s", "hubo")):
+            proc = mutual.procs[victim]
+
+            def fault():
+                t = proc.signal(signal.SIGKILL if how == "kill-9" else signal.SIGSTOP)
+                if how == "sigstop-2s":
+                    time.sleep(2.0)
+                    proc.signal(signal.SIGCONT)
+                return t
+
+            result, t_fault = _session_trial(srv, fault)
+            seen = [r for r in mutual.recorded("server") if r["k"] == "event" and r["t"] >= t_fault]
+            recorded = next((r["t"] - t_fault for r in seen if r["kind"] == "trial.interrupted" and r["source"] == "server/console"), None)
+            alarm = next((r["t"] - t_fault for r in seen if r["level"] in ("warning", "error") and
+                          (r["detail"].get("role") == victim or r["kind"] in ("trial.interrupted", "hubo.hold", "solver.hold"))), None)
+            numbers[f"{how}-{victim}"] = {"state": result["state"], "recorded_interrupted_after_s": recorded,
+                                          "first_alarm_after_s": alarm, "offered_again": result["next_number"] == result["number"],
+                                          "end_reason": result["end_reason"]}
+            assert result["state"] == "interrupted" and f"{victim}/" in result["end_reason"], result
+            assert result["next_number"] == result["number"], "an interrupted trial's slot must be offered again"
+            assert alarm is not None and alarm <= ALARM_WITHIN_S, numbers
+            if how == "kill-9":
+                assert recorded is not None and recorded <= ALARM_WITHIN_S, numbers
+                mutual.spawn(victim).wait_ready(120)
+            else:
+                assert recorded is not None and recorded <= 1.5, numbers  # at the liveliness lease
+            time.sleep(2.0)  # the rig whole again (a returning process's tokens within a lease)
+        result, _ = _session_trial(srv)
+        numbers["after"] = {"state": result["state"], "segments": result["segments"], "attempt": result["attempt"]}
+        report("session-server", numbers)
+        from studies import load_study
+
+        total = len(load_study("paper_hri2018").task(result["task"]).segments)
+        assert result["state"] == "completed" and result["segments"] == total and result["attempt"] >= 2, result
+    finally:
+        srv.stop()
+        mutual.spawn("server").wait_ready(120)
+
+
 @pytest.mark.timeout(200)
 def test_a_peer_without_credentials_cannot_move_the_arm_of_an_access_controlled_rig(lab, mutual):
     from bus.credentials import write_credentials
