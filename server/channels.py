@@ -14,6 +14,7 @@ topic                  schema                 from
 /solver/state          sdc.SolverState        bus ``solver/state``
 /trial/control         sdc.TrialControl       bus ``trial/control``
 /events                sdc.Event              bus ``events`` (every process but this server)
+/clock/ping, /clock/pong  sdc.ClockPing/Pong    bus ``clock/ping``, ``clock/pong`` (clock offsets between hosts)
 /server/events         sdc.Event              the session server (countdown, start, stop, ...)
 /trial/summary         sdc.TrialSummary       the server, once, when the trial ends
 /recorder/rejected     sdc.RejectedPayload    payloads that failed to decode (base64)
@@ -163,6 +164,29 @@ def _event(payload: bytes) -> tuple[dict, int]:
     return e.model_dump(mode="json"), e.t_ns
 
 
+_INT = {"type": "integer"}
+CLOCK_PING_SCHEMA = _obj("sdc.ClockPing", {
+    "asker": {"type": "string", "description": "<role>/<name> of the process that measures"},
+    "id": _INT, "t1": {**_INT, "description": "the asker's epoch clock when it sent the ping (ns)"}}, ["asker", "id", "t1"])
+CLOCK_PONG_SCHEMA = _obj("sdc.ClockPong", {
+    "asker": {"type": "string"}, "id": _INT,
+    "t1": {**_INT, "description": "the asker's epoch clock at the ping (ns)"},
+    "t2": {**_INT, "description": "the responder's epoch clock when it answered (ns): offset = t2 - (t1 + t3) / 2"},
+    "responder": {"type": "string", "description": "<role>/<name> of the answering process"},
+    "host": {"type": "string"}, "pid": _INT}, ["asker", "id", "t1", "t2", "responder"])
+
+
+def _clock(required: tuple[str, ...]):
+    """Decoder of a clock ping or pong (:mod:`bus.clock_sync`): the JSON object, stamped with the sender's clock."""
+    def decode(payload: bytes) -> tuple[dict, int]:
+        message = json.loads(payload)
+        if not isinstance(message, dict) or any(not isinstance(message.get(k), (str, int)) for k in required):
+            raise ValueError(f"a clock message needs {', '.join(required)}")
+        t = message.get("t2", message.get("t1"))
+        return message, int(t)
+    return decode
+
+
 @dataclass(frozen=True)
 class ChannelSpec:
     """One MCAP channel: its topic, schema name and JSON schema, and the decoder of its bus payload."""
@@ -185,6 +209,9 @@ BUS_CHANNELS: dict[str, ChannelSpec] = {
     "solver/state": ChannelSpec("/solver/state", "sdc.SolverState", SOLVER_STATE_SCHEMA, _solver),
     "trial/control": ChannelSpec("/trial/control", "sdc.TrialControl", _json_model_schema(TrialControl, "sdc.TrialControl"), _control),
     "events": ChannelSpec("/events", "sdc.Event", _json_model_schema(Event, "sdc.Event"), _event),
+    # the clock offsets between the rig's hosts, measured during the trial: enough to align their stamps afterwards
+    "clock/ping": ChannelSpec("/clock/ping", "sdc.ClockPing", CLOCK_PING_SCHEMA, _clock(("asker", "id", "t1"))),
+    "clock/pong": ChannelSpec("/clock/pong", "sdc.ClockPong", CLOCK_PONG_SCHEMA, _clock(("asker", "id", "t1", "t2", "responder"))),
 }
 """Channels of the rig's streams, by key suffix under ``sdc/<rig>/``."""
 

@@ -5,6 +5,7 @@ import pytest
 from mcap.reader import make_reader
 
 from bus import Event, MemoryTransport, RigKeys
+from bus.clock_sync import ClockProbe, ClockResponder
 from server import FakeClock, RecorderError, Session, TrialRecorder, read_trial_log
 from server_helpers import one_of_each
 
@@ -22,9 +23,13 @@ def test_every_stream_and_event_is_recorded_with_json_schemas(tmp_path):
             transport.publish(key, payload)
             clock.advance(0.01)
         transport.publish(KEYS.heartbeat("server", "console"), b'{"seq": 1}')  # a liveliness signal: not recorded
+        responder, probe = ClockResponder(transport, KEYS, "hubo/arm"), ClockProbe(transport, KEYS, "server/session")
+        probe.ping()  # one clock/ping and its clock/pong: the hosts' clock offsets, typed
+        probe.close()
+        responder.close()
         rec.record_event(Event(kind="trial.start", source="server/session"))
     expected = {"/mocap/hand", "/mocap/gizmo", "/robot/command", "/robot/state", "/solver/state",
-                "/trial/control", "/events", "/server/events"}
+                "/trial/control", "/events", "/server/events", "/clock/ping", "/clock/pong"}
     # Read with the mcap library directly: summary, schemas, JSON messages.
     with open(path, "rb") as f:
         reader = make_reader(f)
@@ -45,8 +50,10 @@ def test_every_stream_and_event_is_recorded_with_json_schemas(tmp_path):
     assert len(log.on("/solver/state")[0].data["particles"]) == 30
     assert log.on("/trial/control")[0].data["action"] == "gripper"
     assert log.on("/events")[0].data["kind"] == "hubo.hold"
+    pong = log.on("/clock/pong")[0].data
+    assert pong["responder"] == "hubo/arm" and pong["asker"] == "server/session" and pong["t2"] >= pong["t1"] - 10**9
     # One clock: receive times are the fake clock's steps; the source time is publish_time.
-    times = [m.log_time for m in log.messages if m.topic != "/server/events"]
+    times = [m.log_time for m in log.messages if m.topic not in ("/server/events", "/clock/ping", "/clock/pong")]
     assert [b - a for a, b in zip(times, times[1:])] == [10_000_000] * 6
     assert log.on("/mocap/hand")[0].publish_time == json.loads(json.dumps(hand))["t_ns"]
     # The schemas are self-contained JSON Schema objects naming every field of their messages.
