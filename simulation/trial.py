@@ -63,7 +63,7 @@ def simulate_trial(
     tracker = None
     if arm:
         tracker = ToolTracker()
-        tracker.settle(start)  # the task's pre-set initial configuration
+        tracker.settle(start, seed=study.start_joints(task))  # the task's pre-set initial configuration
         length_per_radian = study.metric.length_per_radian
         factory.speed_limit.arm_speed = lambda d: tracker.tool_speed_limit(d, length_per_radian)
         lower, upper = tracker.model.lower, tracker.model.upper

@@ -52,13 +52,16 @@ class ToolTracker:
         p, R = self.model.fk(self.q if q is None else q)
         return pose6_from_pose(p, R, self.reference_rotation)
 
-    def settle(self, pose6, *, dt: float = 0.01, max_ticks: int = 2000, tolerance_m: float = 1e-4) -> np.ndarray:
+    def settle(self, pose6, *, dt: float = 0.01, max_ticks: int = 2000, tolerance_m: float = 1e-4, seed=None) -> np.ndarray:
         """Move (in simulation, within the velocity limits) to ``pose6`` and return the joint angles.
 
-        This is how a task's pre-set initial configuration is found from its start pose. Raises
+        This is how a task's pre-set initial configuration is found from its start pose; ``seed`` (rad, the
+        study's ``start_joints_rad``) starts it from the lab's chosen posture, so it ends there. Raises
         ``SolverError`` if the pose is not reached within ``max_ticks``.
         """
         target = finite_array("start pose", pose6, (6,))
+        if seed is not None:
+            self.q = self.model.check_q(seed, "start joints").copy()
         p, R = pose_from_pose6(target, self.reference_rotation)
         for _ in range(max_ticks):
             result = self.ik.solve(p, R, self.q, dt)

@@ -7,6 +7,8 @@ robot's initial tool orientation), so ``[0, 0, 0]`` keeps it. Every field says i
 
 from __future__ import annotations
 
+import math
+
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -89,9 +91,12 @@ class TaskModel(_Strict):
     title: str
     description: str = ""
     start_pose: Pose6 = Field(description="the robot's pre-set initial tool pose (m, rad); rotation is 0 by definition")
-    start_joints_rad: tuple[float, ...] | None = Field(
-        default=None, description="the robot's pre-set initial joint angles (rad), 7 values; IK finds them if absent"
-    )
+    start_joints_rad: tuple[float, ...] | dict[str, tuple[float, ...]] | None = Field(
+        default=None, description=(
+            "the robot's pre-set initial joint angles (rad), one per joint of the arm (7 on the DRC-Hubo+ and the "
+            "Panda, 6 on the UR5), in chain order: a list for every arm, or {arm name: list} for the arms named; "
+            "they must put the tool at start_pose (checked when the study loads); the reset goes to this posture. "
+            "Absent: IK finds the posture from start_pose"))
     segments: list[SegmentModel] = Field(min_length=1)
     objects: list[ObjectModel] = []
     edge_band: EdgeBandModel | None = None
@@ -108,9 +113,10 @@ class TaskModel(_Strict):
 
     @field_validator("start_joints_rad")
     @classmethod
-    def _seven(cls, v):
-        if v is not None and len(v) != 7:
-            raise ValueError(f"start_joints_rad needs 7 values (RSP..RWR); got {len(v)}")
+    def _finite_joints(cls, v):
+        for joints in ([] if v is None else v.values() if isinstance(v, dict) else [v]):
+            if not joints or not all(math.isfinite(x) for x in joints):
+                raise ValueError(f"start_joints_rad needs finite joint angles (rad), one per joint; got {list(joints)}")
         return v
 
 

@@ -55,9 +55,33 @@ def load_study(name_or_path: str | Path = DEFAULT_STUDY, robot: str | Path | Non
 
     arm = load_arm_model(robot)
     study = Study(place(model, arm.name), path, robot=arm.name)
+    check_start_joints(study, arm)
     if check_reach:
         check_reachable(study, arm)
     return study
+
+
+START_JOINTS_TOLERANCE_M = 0.005
+"""``start_joints_rad`` must put the tool within this distance of the task's ``start_pose`` (m)."""
+
+
+def check_start_joints(study: "Study", arm) -> None:
+    """A StudyError naming the task when its ``start_joints_rad`` does not fit the arm (count, limits) or puts
+    the tool elsewhere than its ``start_pose``."""
+    for task in study.task_names:
+        q = study.start_joints(task)
+        if q is None:
+            continue
+        where = f"{study.path.name}: tasks.{task}.start_joints_rad on robot {arm.name!r}"
+        if q.shape != (arm.nq,):
+            raise StudyError(f"{where} has {q.size} values; this arm has {arm.nq} joints ({', '.join(arm.joint_names)}); "
+                             f"give them per arm as {{{arm.name}: [...]}}")
+        if not arm.within_limits(q):
+            raise StudyError(f"{where} is outside the joint limits {np.round(arm.lower, 3).tolist()} .. {np.round(arm.upper, 3).tolist()} rad")
+        miss = float(np.linalg.norm(arm.fk(q)[0] - study.start_pose(task)[:3]))
+        if miss > START_JOINTS_TOLERANCE_M:
+            raise StudyError(f"{where} puts the tool {miss * 1e3:.1f} mm from start_pose (at most {START_JOINTS_TOLERANCE_M * 1e3:g} mm): "
+                             "they must describe the same posture")
 
 
 class Study:
@@ -95,6 +119,13 @@ class Study:
 
     def start_pose(self, task: str) -> np.ndarray:
         return np.array(self.task(task).start_pose, dtype=np.float64)
+
+    def start_joints(self, task: str) -> np.ndarray | None:
+        """The task's pre-set initial joint angles on this study's arm (rad), None when IK is to find them."""
+        joints = self.task(task).start_joints_rad
+        if isinstance(joints, dict):
+            joints = joints.get(self.robot)
+        return None if joints is None else np.array(joints, dtype=np.float64)
 
     def segments(self, task: str) -> list[SegmentSpec]:
         """The task's segments as solver specs; open curves start from the task's start pose."""

@@ -247,3 +247,39 @@ def test_the_tool_leaving_the_pans_band_is_one_edge_hit_per_excursion(rig_bus, s
         assert len(hits) == excursion + 1, [e.detail for e in hits]
         assert hits[-1].detail["hits"] == excursion + 1 and hits[-1].detail["task"] == "stirring"
     assert node.run.edge_band.hits == 2 and outer < 0.08 + 0.05
+
+
+def test_a_reset_goes_to_the_studys_start_joints_when_it_gives_them(tmp_path):
+    import yaml
+
+    from solver.robot import IkSolver
+    from solver.tool_tracker import ToolTracker
+    from studies.study import STUDIES_DIR
+
+    base = load_study("paper_hri2018")
+    rig = with_overrides(load_rig_config(), solver={"peer_silent_s": 10.0})
+    keys = RigKeys(rig.name)
+    hub = MemoryHub()
+    node_bus, driver = MemoryTransport(hub), MemoryTransport(hub)
+    probe = SolverNode(node_bus, keys, base, rig)
+    arm = probe.model
+    probe.close()
+    seed = arm.start_q.copy()
+    seed[-1] = np.clip(seed[-1] + 0.6, arm.lower[-1], arm.upper[-1])
+    chosen = ToolTracker(arm, IkSolver(arm)).settle(base.start_pose("toy_on_peg"), seed=seed)
+    data = yaml.safe_load((STUDIES_DIR / "paper_hri2018.yaml").read_text())
+    data["tasks"]["toy_on_peg"]["start_joints_rad"] = chosen.tolist()
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(data))
+    node = SolverNode(node_bus, keys, load_study(tmp_path / "s.yaml"), rig).start()
+    try:
+        tokens = [driver.declare_liveliness(keys.alive(r, n)) for r, n in (("hubo", rig.hubo.name), ("mocap", rig.mocap.name), ("tool", "test"))]
+        driver.publish(keys.robot_state, JointState(seq=1, t_ns=now_ns(), q=arm.start_q, dq=np.zeros(7)).to_bytes())
+        _control(driver, keys, action="reset", task="toy_on_peg", source="tool/test")
+        assert node.mode == "resetting"
+        assert np.max(np.abs(node._reset_target - chosen)) < 0.01, "the reset went to IK's own posture, not the study's"
+        for token in tokens:
+            token.close()
+    finally:
+        node.close()
+        driver.close()
+        node_bus.close()

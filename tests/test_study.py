@@ -82,3 +82,48 @@ def test_the_cli_default_study_is_the_library_default():
     add_study_argument(parser)
     assert parser.parse_args([]).study == LIBRARY_DEFAULT
     assert parser.parse_args(["--study", "x.yaml"]).study == "x.yaml"
+
+
+def _with_start_joints(tmp_path, joints, name="joints.yaml"):
+    import yaml
+    from studies.study import STUDIES_DIR
+
+    data = yaml.safe_load((STUDIES_DIR / "paper_hri2018.yaml").read_text())
+    data["tasks"]["toy_on_peg"]["start_joints_rad"] = joints
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_start_joints_are_the_posture_the_reset_goes_to_on_the_arm_they_are_given_for(tmp_path):
+    """start_joints_rad was accepted and silently ignored (and fixed at 7 values, wrong for the UR5)."""
+    import numpy as np
+
+    from solver.robot import IkSolver, load_arm_model
+    from solver.tool_tracker import ToolTracker
+
+    study = load_study("paper_hri2018")
+    arm = load_arm_model()
+    # another posture with the tool at the same start pose: settled from a seed with the wrist turned
+    seed = arm.start_q.copy()
+    seed[-1] = np.clip(seed[-1] + 0.6, arm.lower[-1], arm.upper[-1])
+    chosen = ToolTracker(arm, IkSolver(arm)).settle(study.start_pose("toy_on_peg"), seed=seed)
+    default = ToolTracker(arm, IkSolver(arm)).settle(study.start_pose("toy_on_peg"))
+    assert np.max(np.abs(chosen - default)) > 0.05, "the test needs a posture the IK alone would not pick"
+    placed = load_study(_with_start_joints(tmp_path, chosen.tolist()))
+    assert np.allclose(placed.start_joints("toy_on_peg"), chosen) and placed.start_joints("stirring") is None
+    reached = ToolTracker(arm, IkSolver(arm)).settle(placed.start_pose("toy_on_peg"), seed=placed.start_joints("toy_on_peg"))
+    assert np.max(np.abs(reached - chosen)) < 0.01
+    per_arm = load_study(_with_start_joints(tmp_path, {"ur5": [0.0] * 6}, "per-arm.yaml"))  # for another arm: IK here
+    assert per_arm.start_joints("toy_on_peg") is None
+
+
+@pytest.mark.parametrize("joints, message", [
+    ([0.0] * 6, "has 6 values; this arm has 7 joints"),
+    ([0.0] * 7, "mm from start_pose"),
+    ([9.0] * 7, "outside the joint limits"),
+    ([0.0, float("nan")] + [0.0] * 5, "finite joint angles"),
+])
+def test_start_joints_that_do_not_fit_the_arm_or_the_start_pose_are_refused_naming_why(tmp_path, joints, message):
+    with pytest.raises(StudyError, match=message):
+        load_study(_with_start_joints(tmp_path, joints))

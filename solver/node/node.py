@@ -463,7 +463,7 @@ class SolverNode:
             return
         self.supervisor = asker
         settle = ToolTracker(self.model, IkSolver(self.model), self.tracker.reference_rotation)
-        self._reset_target = settle.settle(self.study.start_pose(task))
+        self._reset_target = settle.settle(self.study.start_pose(task), seed=self.study.start_joints(task))
         self.mode = "resetting"
         self.reporter.event("robot.resetting", f"moving to the start of {task}", task=task)
 
