@@ -52,15 +52,18 @@ def access_control(rig) -> dict:
 def collect(transport, keys, rig, wait_s: float) -> dict:
     """The report ``sdc rig check --json`` prints."""
     from bus.clock_sync import ClockProbe
+    from bus.heartbeat import HeartbeatWatch
     from bus.liveliness import LivelinessMonitor
 
     asker = f"tool/rig-check-{os.getpid()}"
     token = transport.declare_liveliness(keys.alive("tool", f"rig-check-{os.getpid()}"))
     probe = ClockProbe(transport, keys, asker, period_s=max(wait_s / 5, 0.05)).start()
+    beats = HeartbeatWatch(transport, keys)
     with LivelinessMonitor(transport, keys) as monitor:
         time.sleep(wait_s)
         alive = sorted(monitor.alive)
     probe.close()
+    beats.close()
     token.close()
     me = ("tool", f"rig-check-{os.getpid()}")
     processes = []
@@ -75,6 +78,7 @@ def collect(transport, keys, rig, wait_s: float) -> dict:
             "rtt_s": round(clock.rtt_s, 6) if clock else None,
             "clock_offset_s": round(clock.offset_s, 6) if clock else None,
             "clock_uncertainty_s": round(clock.uncertainty_s, 6) if clock else None,
+            "heartbeat_age_s": None if beats.silent_for((role, name)) is None else round(beats.silent_for((role, name)), 4),
         })
     missing = [f"{r}/{n}" for r, n in ((("hubo", rig.hubo.name), ("solver", "main"), ("mocap", rig.mocap.name))) if (r, n) not in alive]
     return {"rig": rig.name, "host": socket.gethostname(), "zenoh_mode": transport.mode, "zid": transport.zid,
@@ -106,9 +110,10 @@ def _print(report: dict) -> None:
     ac = report["access_control"]
     print(f"rig {report['rig']} seen from {report['host']} (zenoh {report['zenoh_mode']}); access control: "
           f"{'on' if ac['enabled'] else 'off'}", file=out)
-    print(f"{'process':<22} {'host':<20} {'pid':>7} {'latency ms':>11} {'clock offset ms':>16}", file=out)
+    print(f"{'process':<22} {'host':<20} {'pid':>7} {'latency ms':>11} {'clock offset ms':>16} {'heartbeat ms':>13}", file=out)
     for p in report["processes"]:
         offset = "-" if p["clock_offset_s"] is None else f"{p['clock_offset_s'] * 1e3:+.2f} +-{p['clock_uncertainty_s'] * 1e3:.2f}"
-        print(f"{p['role'] + '/' + p['name']:<22} {p['host'] or '?':<20} {p['pid'] or '-':>7} {_ms(p['latency_s']):>11} {offset:>16}", file=out)
+        print(f"{p['role'] + '/' + p['name']:<22} {p['host'] or '?':<20} {p['pid'] or '-':>7} {_ms(p['latency_s']):>11} {offset:>16} "
+              f"{_ms(p.get('heartbeat_age_s')):>13}", file=out)
     if report["missing"]:
         print(f"missing: {', '.join(report['missing'])}", file=out)
