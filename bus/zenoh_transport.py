@@ -408,6 +408,7 @@ class ZenohTransport(Transport):
         self._last_rebuild = -1e9
         self._lost_peers: set[str] = set()
         self._bridge_tokens: list = []
+        self._closing = False
         self._tags: dict[str, bytes] = {}
         self.misrouted = 0
         """Samples dropped because their key tag did not match the key they arrived on."""
@@ -462,7 +463,7 @@ class ZenohTransport(Transport):
             try:
                 return self._open()
             except TransportError as exc:
-                if self._closed:
+                if self._closed or self._closing:
                     raise
                 rate_limited.warning("reopen", "bus: rebuilding the Zenoh session (%s): %s; trying again", reason, exc)
                 time.sleep(self.settings.connect_retry_max_s)
@@ -524,6 +525,7 @@ class ZenohTransport(Transport):
             log.warning("bus: rebuilding the Zenoh session: %s", reason)
             self._rebuilt.clear()
             self._rebuilding = True
+            bridge = None
             try:
                 with self._lock:
                     handles = list(self._handles)
@@ -545,10 +547,15 @@ class ZenohTransport(Transport):
                 if bridge is not None:
                     self._wait_linked(self.session, linked_before)
                     time.sleep(TOKEN_HANDOVER_S)
+                self.rebuilds += 1
+            except TransportError:
+                if not self._closing:
+                    raise
+                log.info("bus: the transport closed during a rebuild")  # its open was being retried
+            finally:
+                if bridge is not None:
                     bridge.close()
                     self._bridge_tokens = []
-                self.rebuilds += 1
-            finally:
                 self._rebuilding = False
                 self._rebuilt.set()
 
@@ -593,6 +600,7 @@ class ZenohTransport(Transport):
         return _ZWatch(self, declare_with, on_change)
 
     def close(self) -> None:
+        self._closing = True  # a rebuild retrying its open gives up (it holds the rebuild lock)
         with self._rebuild_lock, self._lock:  # a rebuild in progress finishes first (its new session is closed here)
             if self._closed:
                 return

@@ -46,3 +46,55 @@ def test_sdc_mocap_as_a_client_of_a_missing_router_exits_with_the_reason(tmp_pat
     assert proc.returncode == 2, (proc.returncode, proc.stderr[-2000:])
     assert "no Zenoh router answered" in proc.stderr and endpoint in proc.stderr, proc.stderr[-2000:]
     assert "Traceback" not in proc.stderr
+
+
+def _router(port: int):
+    import zenoh
+
+    config = zenoh.Config()
+    config.insert_json5("mode", '"router"')
+    config.insert_json5("listen/endpoints", f'["tcp/127.0.0.1:{port}"]')
+    config.insert_json5("scouting/multicast/enabled", "false")
+    return zenoh.open(config)
+
+
+@pytest.mark.integration
+def test_a_clients_rebuild_waits_for_its_router_to_come_back_and_close_ends_the_wait():
+    """A rebuild's open is retried while the router is away (it used to leave the transport on a closed
+    session for good); once the router is back it completes, and a close during the wait ends it."""
+    import threading
+
+    from helpers import Recorder, wait_until
+
+    port = free_port()
+    router = _router(port)
+    rig = with_overrides(load_rig_config(), zenoh={"router": f"tcp/127.0.0.1:{port}", "client_connect_timeout_s": 0.5})
+    bus = ZenohTransport.from_rig(rig, role="tool")
+    other = ZenohTransport.from_rig(rig, role="tool")
+    try:
+        got = Recorder()
+        other.subscribe("sdc/default/events", got)
+        pub = bus.declare_publisher("sdc/default/events", reliable=True)
+        router.close()
+        rebuilding = threading.Thread(target=bus.rebuild, args=("test",), daemon=True)
+        rebuilding.start()
+        time.sleep(1.5)  # three failed opens
+        assert rebuilding.is_alive() and bus.rebuilds == 0
+        router = _router(port)
+        rebuilding.join(10)
+        assert not rebuilding.is_alive() and bus.rebuilds == 1
+        assert wait_until(lambda: (pub.put(b"x"), bool(got.snapshot()))[1], 10.0), "no data through the router after the rebuild"
+        router.close()
+        rebuilding = threading.Thread(target=bus.rebuild, args=("again",), daemon=True)
+        bus._last_rebuild = -1e9
+        rebuilding.start()
+        time.sleep(1.0)
+        t0 = time.monotonic()
+        bus.close()
+        assert time.monotonic() - t0 < 5.0, "close waited for a router that is not coming back"
+        rebuilding.join(5)
+        assert not rebuilding.is_alive()
+    finally:
+        bus.close()
+        other.close()
+        router.close()
