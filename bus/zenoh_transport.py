@@ -84,10 +84,10 @@ def endpoints(settings: ZenohSettings, *, mode: str | None = None) -> tuple[list
 
 
 def build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mode: str | None = None, base_dir=None,
-                 security=None) -> zenoh.Config:
+                 security=None, warn: bool = True) -> zenoh.Config:
     """The ``zenoh.Config`` for these settings (see :func:`_build_config`); ``security``, a
     :class:`bus.zenoh_security.SecurityPlan`, adds authentication and access control last."""
-    config = _build_config(settings, liveliness, mode=mode, base_dir=base_dir)
+    config = _build_config(settings, liveliness, mode=mode, base_dir=base_dir, warn=warn)
     if security is not None:
         _insert(config, security.apply(config))
     return config
@@ -130,7 +130,8 @@ def _merge_endpoints(config: zenoh.Config, settings: ZenohSettings, path) -> Non
         log.info("bus: zenoh.config_file %s: %s replaced by %s (from --listen/--connect or the rig file)", path, key, value)
 
 
-def _build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mode: str | None = None, base_dir=None) -> zenoh.Config:
+def _build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mode: str | None = None, base_dir=None,
+                  warn: bool = True) -> zenoh.Config:
     """The ``zenoh.Config`` for these settings, before security.
 
     A ``config_file`` is loaded as the base; endpoints given as well (``listen``, ``connect`` or
@@ -149,7 +150,7 @@ def _build_config(settings: ZenohSettings, liveliness: LivelinessSettings, *, mo
         return config
     mode = effective_mode(settings, mode)
     listen, connect, must_listen = endpoints(settings, mode=mode)
-    warning = _lan_reachability_warning(mode, listen, connect)
+    warning = _lan_reachability_warning(mode, listen, connect) if warn else None
     if warning:
         log.warning("bus: %s", warning)
     lease_ms = int(round(liveliness.lease_s * 1000))
@@ -334,6 +335,10 @@ class _Sender:
 
 REBUILD_MIN_INTERVAL_S = 2.0
 """At most one session rebuild per this many seconds (s)."""
+REBUILD_GRACE_LEASES = 2.0
+"""A rebuilt session's watches report a token gone only if its history has not re-reported it within this many
+leases: the peers that lost this process rebuild at the same time, and one lease proved too short for all
+the new links (a live Hubo bridge was once reported lost 1.2 s after the solver's rebuild, interrupting a trial)."""
 TOKEN_HANDOVER_S = 0.1
 """A rebuild keeps the old session this long after the new one has declared the tokens (s), so every peer
 has the new declaration before the old one's undeclaration reaches it over its other link."""
@@ -374,8 +379,8 @@ class ZenohTransport(Transport):
       (the side that reconnected cannot know whether the other kept its stale face) and when a
       misrouted sample is seen. The peer then meets a new id: fresh faces on both sides.
       ``rebuilds`` counts them. A liveliness watch reports gone only the tokens the new session does
-      not see again within a lease. Make before break: a connect-only bridge session, linked to as
-      many peers as the old one (at most a lease), declares the tokens first; the old session closes,
+      not see again within :data:`REBUILD_GRACE_LEASES` leases. Make before break: a connect-only bridge
+      session, linked to as many peers as it can reach (at most a lease), declares the tokens first; the old session closes,
       the new one opens and declares everything, and the bridge closes once the new one is linked
       (:data:`TOKEN_HANDOVER_S` after each step). Zenoh counts a token key declared by two sessions
       once, so the other processes see no gap (they saw this process's tokens go and come back, which
@@ -440,7 +445,8 @@ class ZenohTransport(Transport):
         then :data:`TOKEN_HANDOVER_S` for their declarations to arrive everywhere."""
         settings = self.settings.model_copy(update={"listen": []})
         try:
-            bridge = zenoh.open(build_config(settings, self._liveliness, mode=self.mode, base_dir=self._base_dir, security=self._security))
+            bridge = zenoh.open(build_config(settings, self._liveliness, mode=self.mode, base_dir=self._base_dir, security=self._security,
+                                             warn=False))  # connect-only on purpose: no reachability warning
         except Exception:  # noqa: BLE001 - the rebuild goes on without one: the others see the tokens go and come back
             log.warning("bus: no bridge session for the rebuild; other processes will see this one's tokens go and come back", exc_info=True)
             return None
@@ -532,7 +538,10 @@ class ZenohTransport(Transport):
                     old = self.session
                     linked_before = _linked(old)
                     keys = [h.key for h in handles if isinstance(h, _ZToken)]
-                    bridge = self._bridge(keys, linked_before) if keys else None  # make before break: class docstring
+                    _, connect, _ = endpoints(self.settings, mode=self.mode)
+                    # the bridge connects out only: peers that linked in (tools that do not listen) it cannot reach
+                    reachable = min(linked_before, max(1, len(connect)))
+                    bridge = self._bridge(keys, reachable) if keys else None  # make before break: class docstring
                     try:
                         old.close()
                     except Exception:  # noqa: BLE001 - already closing
@@ -541,7 +550,7 @@ class ZenohTransport(Transport):
                     self.session = self._open_again(reason)
                     for handle in handles:
                         if isinstance(handle, _ZWatch):
-                            handle.expect_history(self._liveliness.lease_s)
+                            handle.expect_history(REBUILD_GRACE_LEASES * self._liveliness.lease_s)
                     for handle in handles:
                         handle._redeclare(self.session)
                 if bridge is not None:

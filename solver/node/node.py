@@ -253,7 +253,8 @@ class SolverNode:
         return self
 
     def _watch(self) -> None:
-        while not self._stop.wait(min(self.stale_timeout_s, self.peer_silent_s) / 4):
+        # a tenth of the shortest threshold: a hang is reported within ~10 % of it (a wake costs microseconds)
+        while not self._stop.wait(min(self.stale_timeout_s, self.peer_silent_s) / 10):
             with self._lock:
                 last = self._last_hand_rx
                 now = time.monotonic()

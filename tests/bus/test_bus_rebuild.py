@@ -10,7 +10,7 @@ import time
 import pytest
 
 from bus.rig_config import LivelinessSettings, ZenohSettings
-from bus.zenoh_transport import ZenohTransport, key_tag
+from bus.zenoh_transport import REBUILD_GRACE_LEASES, ZenohTransport, key_tag
 from helpers import Recorder, free_port, wait_until
 
 pytestmark = pytest.mark.integration
@@ -54,7 +54,7 @@ def test_a_rebuilt_session_keeps_its_declarations_and_reports_no_live_peer_gone(
     assert b.zid != zid and b.rebuilds == 1
     n = len(got.snapshot())
     assert wait_until(lambda: (pub.put(b"2"), len(got.snapshot()) > n)[1], 10.0), "the subscription did not survive the rebuild"
-    time.sleep(LivelinessSettings().lease_s + 0.3)  # past the grace in which history re-reports the live tokens
+    time.sleep(REBUILD_GRACE_LEASES * LivelinessSettings().lease_s + 0.3)  # past the grace in which history re-reports the live tokens
     assert changes.snapshot() == [("sdc/t/alive/hubo/arm", True)], "a live token was reported gone across the rebuild"
     token.close()
     assert wait_until(lambda: ("sdc/t/alive/hubo/arm", False) in changes.snapshot(), 5.0)

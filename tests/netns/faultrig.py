@@ -80,6 +80,37 @@ class FaultRig:
         self.procs[host] = proc
         return proc
 
+    TOKENS = {"hubo": "hubo/arm", "solver": "solver/main", "mocap": "mocap/hand", "server": "server/demo-driver"}
+
+    def respawn(self, host: str, token: str | None = None, timeout_s: float = 120.0) -> Proc:
+        """Start ``host``'s process again and wait until both recording peers see its token: a peer publishes only
+        to the subscribers it is linked to, so an event sent before an observer relinked would never be recorded
+        (a restarted solver's trial.started, 0.25 s after it was ready, once was: the test waited for it in vain)."""
+        since = time.monotonic()
+        proc = self.spawn(host).wait_ready(timeout_s)
+        self.wait_seen(token or self.TOKENS[host], since, timeout_s)
+        return proc
+
+    def wait_seen(self, token: str, since: float, timeout_s: float = 60.0) -> None:
+        """Until both recording peers have seen ``alive/<token>`` (``role/name``) come up after ``since``."""
+        deadline = time.monotonic() + timeout_s
+        for where in self.obs_files:
+            while not any(r["k"] == "alive" and r["alive"] and r["key"].endswith("/alive/" + token) and r["t"] >= since
+                          for r in self.recorded(where)):
+                assert time.monotonic() < deadline, f"the {where} observer never saw {token} come back"
+                time.sleep(0.05)
+
+    def wait_alive(self, token: str, timeout_s: float = 60.0) -> None:
+        """Until both recording peers' latest view of ``alive/<token>`` is alive (after a SIGSTOP outlived the lease)."""
+        deadline = time.monotonic() + timeout_s
+        for where in self.obs_files:
+            while True:
+                views = [r["alive"] for r in self.recorded(where) if r["k"] == "alive" and r["key"].endswith("/alive/" + token)]
+                if views and views[-1]:
+                    break
+                assert time.monotonic() < deadline, f"the {where} observer does not see {token} alive"
+                time.sleep(0.05)
+
     def start(self) -> "FaultRig":
         if self.topology != "mutual":
             self.procs["router"] = self.lab.spawn("router", f"router-{self.topology}", [

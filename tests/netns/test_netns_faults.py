@@ -108,6 +108,7 @@ def _outage(rig: FaultRig, host: str, seconds: float, name: str) -> dict:
     t_up = rig.lab.relay(host, down=False)
     result = rig.trial_result(after)
     time.sleep(1.0)
+    rig.wait_alive(rig.TOKENS[host])  # the observers linked to it again: what it publishes next is recorded
     numbers = outage_numbers(rig.recorded("hubo"), rig.recorded("server"), t_down, t_up)
     numbers["end"] = result.get("end")
     if numbers["following_again_after_s"] is None:
@@ -169,7 +170,10 @@ def test_a_process_killed_or_stopped_mid_trial_holds_the_arm_alarms_and_rejoins(
     states = [r for r in mutual.recorded("hubo") if r["k"] == "state" and r["t"] >= t_fault - 1.0]
     held = next((s for s in states if s["t"] >= t_fault and s["held"]), None)
     if how == "kill-9":
-        mutual.spawn(host).wait_ready(120)
+        mutual.respawn(host)
+    else:
+        time.sleep(1.5)  # a lease for the observers to notice the gone-and-back token
+        mutual.wait_alive(mutual.TOKENS[host])
     result_interrupted = None if (how, host) == ("kill-9", "server") else mutual.trial_result(after, 60)
     rejoin = mutual.reset()  # the whole rig moves the arm again, the process back (restarted after kill -9)
     solver_hold = [r["t"] - t_fault for r in mutual.recorded("server") if r["k"] == "event" and r["kind"] == "solver.hold" and r["t"] >= t_fault]
@@ -212,7 +216,9 @@ def test_the_consoles_session_server_records_a_lost_rig_process_and_runs_on_once
     mutual.procs["server"].stop()  # the session server takes the server host's address
     argv = [sys.executable, str(Path(__file__).parent / "session_server.py"), "--data", str(tmp_path / "session"),
             *mutual.bus_args("server")]
+    since = time.monotonic()
     srv = mutual.lab.spawn("server", "session-server", argv, marker="ready").wait_ready(120)
+    mutual.wait_seen("server/console", since)
     try:
         numbers = {}
         for how, victim in (("kill-9", "solver"), ("sigstop-2s", "hubo")):
@@ -238,7 +244,7 @@ def test_the_consoles_session_server_records_a_lost_rig_process_and_runs_on_once
             assert alarm is not None and alarm <= ALARM_WITHIN_S, numbers
             if how == "kill-9":
                 assert recorded is not None and recorded <= ALARM_WITHIN_S, numbers
-                mutual.spawn(victim).wait_ready(120)
+                mutual.respawn(victim)
             else:
                 assert recorded is not None and recorded <= 1.5, numbers  # at the liveliness lease
             time.sleep(2.0)  # the rig whole again (a returning process's tokens within a lease)
@@ -251,7 +257,7 @@ def test_the_consoles_session_server_records_a_lost_rig_process_and_runs_on_once
         assert result["state"] == "completed" and result["segments"] == total and result["attempt"] >= 2, result
     finally:
         srv.stop()
-        mutual.spawn("server").wait_ready(120)
+        mutual.respawn("server")
 
 
 @pytest.mark.timeout(200)
