@@ -12,6 +12,7 @@ zenoh:
   multicast_scouting: false       # off: scouting would link over other interfaces
   gossip: true                    # peers learn each other's endpoints (full mesh on one machine)
   connect_retry_max_s: 0.5        # longest wait between reconnect attempts (s): a link back is used within it
+  client_connect_timeout_s: 10.0  # a client (mode client or router set) exits naming its router if none answers in this (s)
   config_file: null               # a full Zenoh JSON5 config used as is instead of the above
 
 mocap:
@@ -44,6 +45,7 @@ mimicry:
 
 solver:
   max_input_lag_s: 0.05          # skip a hand sample that queued this much longer than the quickest recent one (s)
+  peer_silent_s: 0.12            # the trial's supervisor (heartbeat) or robot/state silent this long: alarm; a silent supervisor holds the arm (s)
 
 realtime:
   priority: 40                    # SCHED_FIFO priority of the mocap, solver and Hubo processes (1-99); 0 = normal scheduler
