@@ -31,6 +31,18 @@ MAX_REASONS_LOGGED_PER_KEY = 16
 _QUOTED = re.compile(r"'[^']*'|\"[^\"]*\"")
 
 
+_SEQ_LOCK = threading.Lock()
+_SEQ: dict[str, int] = {}
+"""The last :attr:`Event.seq` per source in this process: every reporter of one source shares the count."""
+
+
+def next_seq(source: str) -> int:
+    """The next event number of ``source`` in this process (1 first)."""
+    with _SEQ_LOCK:
+        _SEQ[source] = _SEQ.get(source, 0) + 1
+        return _SEQ[source]
+
+
 class EventReporter:
     """Logs and publishes :class:`bus.wire.Event` on ``keys.events`` as ``source`` (``<role>/<name>``).
 
@@ -53,7 +65,7 @@ class EventReporter:
 
     def event(self, kind: str, message: str = "", *, level: str = "info", **detail) -> Event:
         """Log and publish one event; returns it."""
-        event = Event(kind=kind, source=self.source, level=level, message=message[:1024], detail=detail)
+        event = Event(kind=kind, source=self.source, level=level, message=message[:1024], detail=detail, seq=next_seq(self.source))
         log.log(_LEVELS[level], "%s %s: %s %s", self.source, kind, message, detail or "")
         return self._publish(event)
 
@@ -98,4 +110,4 @@ class EventReporter:
         if due:  # logged above (rate-limited), so published without a line of its own
             self._publish(Event(kind=EventKind.PAYLOAD_REJECTED, source=self.source, level="warning",
                                 message=f"rejected a payload on {key}: {reason}"[:1024],
-                                detail={"key": key, "reason": reason[:512], "count": count}))
+                                detail={"key": key, "reason": reason[:512], "count": count}, seq=next_seq(self.source)))

@@ -48,6 +48,7 @@ from server import paths
 from server.assignment import assign, new_session_seed
 from server.clock import Clock, MonotonicClock
 from server.database import SessionDatabase, dumps
+from server.event_gaps import EventGaps
 from server.errors import ParticipantError, QuestionnaireError, SessionError, TrialStateError
 from server.participants import Participant, check_participant_id
 from server.questionnaire import check_answers
@@ -72,8 +73,12 @@ RIG_TRIAL_COMPLETED = "trial.completed"
 
 SERVER_EVENT_KINDS = ("trial.countdown", "trial.start", "trial.segment", "trial.edge_hit", "trial.stop",
                       "trial.timeout", "trial.fail", "trial.abort", "trial.estop", "trial.note", "trial.interrupted",
-                      "practice.segment", "practice.edge_hit")
+                      "practice.segment", "practice.edge_hit", "rig.events_lost")
 """Kinds of the events the session records (and publishes).
+
+``rig.events_lost`` (a trial event, stored when the trial ends, and published as a warning): detail
+``{"lost": {"<role>/<name>": n, ...}, "total": n}``, the rig events that were numbered (``Event.seq``) but
+never arrived while the trial ran (:mod:`server.event_gaps`): its event record has holes.
 
 ``trial.interrupted`` (published on ``events`` and stored as a trial event) has the detail
 ``{"participant", "task", "trial", "attempt", "trial_id", "reason", "peer", "found_after_restart",
@@ -134,6 +139,7 @@ class Session:
         self._lock = threading.RLock()
         self._active: _Active | None = None
         self._rig_events: queue.SimpleQueue = queue.SimpleQueue()
+        self._event_gaps = EventGaps()
         self._ticker: threading.Thread | None = None
         self._ticker_stop = threading.Event()
         self._closed = False
@@ -556,6 +562,7 @@ class Session:
         a = self._require_active(verb or "end the trial")
         check_transition(a.info.label, a.state, state)
         elapsed = a.timer.elapsed(at)
+        self._record_lost_events(a, at, elapsed)
         with self.db.transaction() as c:
             if state == TrialState.INTERRUPTED:
                 c.execute("INSERT INTO trial_events (trial_id, kind, source, trial_time_s, unix_ns, detail) VALUES (?, ?, ?, ?, ?, ?)",
@@ -588,6 +595,17 @@ class Session:
                 log.exception("closing the trial log %s failed", info.log_path)
         self.write_summaries()
         return info
+
+    def _record_lost_events(self, a: _Active, at: float, elapsed: float) -> None:
+        """A trial event ``rig.events_lost`` when rig events numbered during the trial never arrived."""
+        lost = self._event_gaps.lost_since(a.timer.countdown_at)
+        if not lost:
+            return
+        total = sum(lost.values())
+        self._trial_event(a, "rig.events_lost", self.source, elapsed, {"lost": lost, "total": total})
+        self._event("rig.events_lost", at, f"{a.info.label}: {total} rig event(s) never arrived "
+                    f"({', '.join(f'{k}: {v}' for k, v in sorted(lost.items()))}); the trial's event record has holes",
+                    level="warning", lost=lost, total=total)
 
     # -- marks, events, notes -------------------------------------------------------------------------
 
@@ -827,6 +845,8 @@ class Session:
             event = Event.from_bytes(payload)
         except Exception:  # noqa: BLE001 - the recorder counts malformed payloads
             return
+        if event.source != self.source:
+            self._event_gaps.saw(event.source, event.seq, self.clock.now())
         if event.kind in (RIG_SEGMENT_COMPLETE, RIG_EDGE_HIT, RIG_TRIAL_INTERRUPTED, RIG_TRIAL_COMPLETED) and event.source != self.source:
             self._rig_events.put((self.clock.now(), event))
 

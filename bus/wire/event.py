@@ -64,6 +64,10 @@ class Event(pydantic.BaseModel):
     """A human-readable line for the console."""
     detail: dict[str, pydantic.JsonValue] = pydantic.Field(default_factory=dict)
     """JSON data of the event (units in the key names, e.g. ``age_s``)."""
+    seq: int | None = pydantic.Field(default=None, ge=1, lt=2**63)
+    """The sender's count of its events, 1, 2, ... from its start (:class:`bus.reporter.EventReporter` numbers
+    them per source; None from senders that do not count): a receiver that sees a gap knows events were lost
+    on the way (a link down past the lease), and a smaller number than the last one means the sender restarted."""
 
     def to_bytes(self) -> bytes:
         """UTF-8 JSON (<= 64 KiB)."""
