@@ -38,12 +38,17 @@ def pair():
     relay.close()
 
 
-def _longest_put(put, n: int = 300) -> float:
-    longest = 0.0
+def _longest_put(put, n: int = 300, budget_s: float | None = None) -> float:
+    """The longest of ``n`` puts (s); with ``budget_s``, stop once that much time went by (the buffers are full
+    after a few dozen). Once on CI the BLOCK comparison below returned at once (0.01 s for 100 puts: no
+    subscriber left), which fits the link's lease having expired during slow DROP and one-shot phases."""
+    longest, start = 0.0, time.perf_counter()
     for _ in range(n):
         t0 = time.perf_counter()
         put(BIG)
         longest = max(longest, time.perf_counter() - t0)
+        if budget_s is not None and time.perf_counter() - start > budget_s:
+            break
     return longest
 
 
@@ -51,11 +56,14 @@ def test_control_path_puts_and_one_shot_publishes_never_wait_for_a_dead_link(pai
     pub_side, relay = pair
     relay.blackhole()
     command = pub_side.declare_publisher(KEYS.robot_command, **vars(KEYS.delivery(KEYS.robot_command)))
-    dropped = _longest_put(command.put)
-    handed_over = _longest_put(lambda p: pub_side.publish(KEYS.events, p))  # reliable, but never in the caller's thread
+    t_dead = time.perf_counter()
+    dropped = _longest_put(command.put, budget_s=1.0)
+    handed_over = _longest_put(lambda p: pub_side.publish(KEYS.events, p), budget_s=0.5)  # reliable, never in the caller's thread
     assert dropped < 0.25 and handed_over < 0.25
     blocking = pub_side.declare_publisher(KEYS.robot_command, reliable=True, express=True)
     t0 = time.perf_counter()
+    # the last keep-alive came up to a quarter lease before the blackhole: the link may expire 3.75 s after it
+    assert t0 - t_dead < 3.0, f"the comparison needs the link still up (5 s lease); {t0 - t_dead:.1f} s went by"
     waited = _longest_put(blocking.put, n=100)
     # the comparison that shows the test can fail: BLOCK waits for room (here until Zenoh gives up on
     # the link, one lease later) where DROP dropped
