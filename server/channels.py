@@ -176,7 +176,7 @@ CLOCK_PONG_SCHEMA = _obj("sdc.ClockPong", {
     "host": {"type": "string"}, "pid": _INT}, ["asker", "id", "t1", "t2", "responder"])
 
 
-def _clock(required: tuple[str, ...]):
+def _clock(required: list[str]):
     """Decoder of a clock ping or pong (:mod:`bus.clock_sync`): the JSON object, stamped with the sender's clock."""
     def decode(payload: bytes) -> tuple[dict, int]:
         message = json.loads(payload)
@@ -210,8 +210,8 @@ BUS_CHANNELS: dict[str, ChannelSpec] = {
     "trial/control": ChannelSpec("/trial/control", "sdc.TrialControl", _json_model_schema(TrialControl, "sdc.TrialControl"), _control),
     "events": ChannelSpec("/events", "sdc.Event", _json_model_schema(Event, "sdc.Event"), _event),
     # the clock offsets between the rig's hosts, measured during the trial: enough to align their stamps afterwards
-    "clock/ping": ChannelSpec("/clock/ping", "sdc.ClockPing", CLOCK_PING_SCHEMA, _clock(("asker", "id", "t1"))),
-    "clock/pong": ChannelSpec("/clock/pong", "sdc.ClockPong", CLOCK_PONG_SCHEMA, _clock(("asker", "id", "t1", "t2", "responder"))),
+    "clock/ping": ChannelSpec("/clock/ping", "sdc.ClockPing", CLOCK_PING_SCHEMA, _clock(CLOCK_PING_SCHEMA["required"])),
+    "clock/pong": ChannelSpec("/clock/pong", "sdc.ClockPong", CLOCK_PONG_SCHEMA, _clock(CLOCK_PONG_SCHEMA["required"])),
 }
 """Channels of the rig's streams, by key suffix under ``sdc/<rig>/``."""
 

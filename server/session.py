@@ -642,11 +642,12 @@ class Session:
         a.segments += 1
         if a.segments == total:
             a.finish_s = t
+        extra = {"inferred": inferred} if inferred else {}
         self._trial_event(a, "trial.segment", source, t, {"segment": index, "name": name, "completed": a.segments,
-                                                          "total": total, **({"inferred": inferred} if inferred else {})})
+                                                          "total": total, **extra})
         self._event("trial.segment", at, f"{a.info.label}: segment {index + 1}/{total} '{name}' complete ({source}"
                     + (f"; {inferred})" if inferred else ")"), level="warning" if inferred else "info",
-                    segment=index, name=name, source_of_mark=source, trial_time_s=t, **({"inferred": inferred} if inferred else {}))
+                    segment=index, name=name, source_of_mark=source, trial_time_s=t, **extra)
         if a.segments == total and self.auto_complete:
             return self._end(TrialState.COMPLETED, "all segments complete", at)
         return a.info
@@ -845,10 +846,12 @@ class Session:
             event = Event.from_bytes(payload)
         except Exception:  # noqa: BLE001 - the recorder counts malformed payloads
             return
-        if event.source != self.source:
-            self._event_gaps.saw(event.source, event.seq, self.clock.now())
-        if event.kind in (RIG_SEGMENT_COMPLETE, RIG_EDGE_HIT, RIG_TRIAL_INTERRUPTED, RIG_TRIAL_COMPLETED) and event.source != self.source:
-            self._rig_events.put((self.clock.now(), event))
+        if event.source == self.source:
+            return
+        now = self.clock.now()
+        self._event_gaps.saw(event.source, event.seq, now)
+        if event.kind in (RIG_SEGMENT_COMPLETE, RIG_EDGE_HIT, RIG_TRIAL_INTERRUPTED, RIG_TRIAL_COMPLETED):
+            self._rig_events.put((now, event))
 
     def _drain_rig_events(self) -> None:
         while True:

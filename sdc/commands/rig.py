@@ -71,6 +71,7 @@ def collect(transport, keys, rig, wait_s: float) -> dict:
         if (role, name) == me:
             continue
         clock = probe.offset(f"{role}/{name}")
+        beat_age = beats.silent_for((role, name))
         processes.append({
             "role": role, "name": name, "alive": True,
             "host": clock.host if clock else None, "pid": clock.pid if clock else None,
@@ -78,7 +79,7 @@ def collect(transport, keys, rig, wait_s: float) -> dict:
             "rtt_s": round(clock.rtt_s, 6) if clock else None,
             "clock_offset_s": round(clock.offset_s, 6) if clock else None,
             "clock_uncertainty_s": round(clock.uncertainty_s, 6) if clock else None,
-            "heartbeat_age_s": None if beats.silent_for((role, name)) is None else round(beats.silent_for((role, name)), 4),
+            "heartbeat_age_s": None if beat_age is None else round(beat_age, 4),
         })
     missing = [f"{r}/{n}" for r, n in ((("hubo", rig.hubo.name), ("solver", "main"), ("mocap", rig.mocap.name))) if (r, n) not in alive]
     return {"rig": rig.name, "host": socket.gethostname(), "zenoh_mode": transport.mode, "zid": transport.zid,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -12,6 +13,33 @@ import threading
 import time
 
 from helpers import Recorder, free_port, wait_until  # noqa: F401 - re-exported to the bridge tests
+
+@contextlib.contextmanager
+def sim_bridge(keys, limits, *, before_start=None):
+    """A Hubo bridge on a simulated arm over an in-memory bus, and the test's side of that bus, recording
+    robot/state and events: yields ``(bridge, test_side, states, events)``. ``before_start(test_side)``
+    runs before the bridge starts (e.g. a clock responder); what it returns is closed at the end."""
+    import numpy as np
+
+    from bus import MemoryHub, MemoryTransport
+    from robot_bridge.hubo import HuboBridge, SimHubo
+
+    hub = MemoryHub()
+    bridge_side, test_side = MemoryTransport(hub), MemoryTransport(hub)
+    extra = before_start(test_side) if before_start is not None else None
+    states, events = Recorder(), Recorder()
+    test_side.subscribe(keys.robot_state, states)
+    test_side.subscribe(keys.events, events)
+    bridge = HuboBridge(bridge_side, keys, SimHubo(limits, np.zeros(len(limits.lower)), time_constant_s=0.02), limits, name="arm").start()
+    try:
+        yield bridge, test_side, states, events
+    finally:
+        bridge.close()
+        if extra is not None:
+            extra.close()
+        bridge_side.close()
+        test_side.close()
+
 
 READY_TIMEOUT_S = 30.0
 """How long a process may take to print its ready line (s); the CLI imports the solver (~1-4 s here)."""

@@ -6,10 +6,10 @@ import time
 
 import numpy as np
 import pytest
-from bridge_helpers import FakeHuboServer, Recorder, free_port, wait_until
+from bridge_helpers import FakeHuboServer, Recorder, free_port, sim_bridge, wait_until
 
 from bus import Event, HoldReason, JointCommand, JointState, MemoryHub, MemoryTransport, RigKeys, TrialControl, now_ns
-from robot_bridge.hubo import HuboBridge, JointLimits, RealHubo, SimHubo
+from robot_bridge.hubo import HuboBridge, JointLimits, RealHubo
 from robot_bridge.hubo.bridge import RECONNECT_PERIOD_S
 
 LIMITS = JointLimits(lower=-np.ones(7), upper=np.ones(7), velocity=np.full(7, 1.5))
@@ -18,16 +18,8 @@ KEYS = RigKeys("t")
 
 @pytest.fixture
 def rig():
-    hub = MemoryHub()
-    bridge_side, test_side = MemoryTransport(hub), MemoryTransport(hub)
-    states, events = Recorder(), Recorder()
-    test_side.subscribe(KEYS.robot_state, states)
-    test_side.subscribe(KEYS.events, events)
-    bridge = HuboBridge(bridge_side, KEYS, SimHubo(LIMITS, np.zeros(7), time_constant_s=0.02), LIMITS, name="arm").start()
-    yield bridge, test_side, states, events
-    bridge.close()
-    bridge_side.close()
-    test_side.close()
+    with sim_bridge(KEYS, LIMITS) as parts:
+        yield parts
 
 
 def _states(rec):

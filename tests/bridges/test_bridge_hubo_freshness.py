@@ -7,11 +7,11 @@ import time
 
 import numpy as np
 import pytest
-from bridge_helpers import Recorder, wait_until
+from bridge_helpers import sim_bridge, wait_until
 
 from bus import Event, JointCommand, JointState, MemoryHub, MemoryTransport, RigKeys, now_ns
 from bus.clock_sync import ClockProbe, ClockResponder
-from robot_bridge.hubo import HuboBridge, JointLimits, SimHubo
+from robot_bridge.hubo import JointLimits
 
 LIMITS = JointLimits(lower=-np.ones(7), upper=np.ones(7), velocity=np.full(7, 1.5))
 KEYS = RigKeys("t")
@@ -20,19 +20,12 @@ AHEAD_NS = 3 * 10**9  # the mocap machine's clock runs 3 s ahead of the robot's
 
 @pytest.fixture
 def rig():
-    hub = MemoryHub()
-    bridge_side, test_side = MemoryTransport(hub), MemoryTransport(hub)
-    mocap_clock = ClockResponder(test_side, KEYS, "mocap/hand", clock_ns=lambda: now_ns() + AHEAD_NS)
-    states, events = Recorder(), Recorder()
-    test_side.subscribe(KEYS.robot_state, states)
-    test_side.subscribe(KEYS.events, events)
-    bridge = HuboBridge(bridge_side, KEYS, SimHubo(LIMITS, np.zeros(7), time_constant_s=0.02), LIMITS, name="arm").start()
-    assert wait_until(lambda: bridge.clock_probe.offset("mocap/hand") is not None, 3.0)
-    yield bridge, test_side, states, events
-    bridge.close()
-    mocap_clock.close()
-    bridge_side.close()
-    test_side.close()
+    def mocap_clock(test_side):
+        return ClockResponder(test_side, KEYS, "mocap/hand", clock_ns=lambda: now_ns() + AHEAD_NS)
+
+    with sim_bridge(KEYS, LIMITS, before_start=mocap_clock) as (bridge, test_side, states, events):
+        assert wait_until(lambda: bridge.clock_probe.offset("mocap/hand") is not None, 3.0)
+        yield bridge, test_side, states, events
 
 
 def _send(t, q, seq, age_s=0.0):
@@ -88,13 +81,7 @@ def test_a_restarted_sender_whose_seq_starts_over_is_followed_after_its_token_co
 def test_a_stamper_that_answers_no_pings_with_a_clock_ahead_is_refused_not_taken_as_young():
     """No clock answer: the offset is taken as 0. A clock 3 s ahead then made a 2.5 s old command look
     0.5 s in the future, and it was followed; a stamp from the future is refused, naming why."""
-    hub = MemoryHub()
-    bridge_side, test_side = MemoryTransport(hub), MemoryTransport(hub)
-    states, events = Recorder(), Recorder()
-    test_side.subscribe(KEYS.robot_state, states)
-    test_side.subscribe(KEYS.events, events)
-    bridge = HuboBridge(bridge_side, KEYS, SimHubo(LIMITS, np.zeros(7), time_constant_s=0.02), LIMITS, name="arm").start()
-    try:
+    with sim_bridge(KEYS, LIMITS) as (bridge, test_side, states, events):
         for seq in range(1, 6):
             test_side.publish(KEYS.robot_command, JointCommand(seq=seq, t_ns=now_ns(), q=np.full(7, 0.2)).to_bytes())  # same clock
             time.sleep(0.005)
@@ -106,7 +93,3 @@ def test_a_stamper_that_answers_no_pings_with_a_clock_ahead_is_refused_not_taken
         assert latest.command_seq == 5 and np.all(latest.q > 0), "followed a command stamped by a clock ahead of this one"
         rejected = [e for e in map(Event.from_bytes, (p for _, p in events.snapshot())) if e.kind == "payload.rejected"]
         assert rejected and "ahead of this clock" in rejected[-1].detail["reason"] and "answers no clock pings" in rejected[-1].detail["reason"]
-    finally:
-        bridge.close()
-        bridge_side.close()
-        test_side.close()

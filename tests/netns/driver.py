@@ -62,15 +62,19 @@ def run_trial(driver: DemoDriver, monitor, task: str, condition: str, trial: int
     return {"end": end, "t_start": t0, "t_end": time.monotonic(), "message": done.message if done else ""}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
+def rig_from_argv(parser: argparse.ArgumentParser):
+    """``(args, rig)``: the bus options every fault-suite server process takes, added to ``parser`` and parsed."""
     parser.add_argument("--connect", action="append")  # None, not []: an empty list would replace --router's endpoint
     parser.add_argument("--listen", action="append")
     parser.add_argument("--router")
     parser.add_argument("--rig-config")
     args = parser.parse_args()
-    rig = with_overrides(load_rig_config(args.rig_config),
-                         zenoh={"connect": args.connect, "listen": args.listen, "router": args.router})
+    return args, with_overrides(load_rig_config(args.rig_config),
+                                zenoh={"connect": args.connect, "listen": args.listen, "router": args.router})
+
+
+def main() -> None:
+    args, rig = rig_from_argv(argparse.ArgumentParser())
     keys = RigKeys(rig.name)
     stop = threading.Event()
     with ZenohTransport.from_rig(rig, role="server") as bus:

@@ -18,10 +18,10 @@ import json
 import sys
 import time
 
-from bus import RigKeys, load_rig_config
-from bus.rig_config import with_overrides
+from bus import RigKeys
 from bus.zenoh_transport import ZenohTransport
 from console.rig_link import EXPECTED_NODES, RigLink
+from driver import rig_from_argv  # this directory is on sys.path: the script's own
 from server import Session
 from server.supervision import RigSupervision
 
@@ -54,13 +54,7 @@ def run_trial(session: Session, link: RigLink, participant: str) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--data", required=True)
-    parser.add_argument("--connect", action="append")
-    parser.add_argument("--listen", action="append")
-    parser.add_argument("--router")
-    parser.add_argument("--rig-config")
-    args = parser.parse_args()
-    rig = with_overrides(load_rig_config(args.rig_config),
-                         zenoh={"connect": args.connect, "listen": args.listen, "router": args.router})
+    args, rig = rig_from_argv(parser)
     keys = RigKeys(rig.name)
     with ZenohTransport.from_rig(rig, role="server") as bus:
         session = Session.open_or_create(args.data, "paper_hri2018", transport=bus, source="server/console", seed=3,
